@@ -43,7 +43,8 @@ fn simulation(c: &mut Criterion) {
 
 /// One episode each: the random controller (what a simulation episode
 /// costs) against a GAPS learning episode (sample, count, update) of a
-/// policy early in learning, when it still explores like the random one.
+/// policy early in learning, when it still explores like the random one,
+/// centralized and distributed (one policy per module, start cells permuted).
 fn learning(c: &mut Criterion) {
     let start = Robot::block(MODULES).unwrap();
     let episode = Episode::default();
@@ -69,6 +70,21 @@ fn learning(c: &mut Criterion) {
                 .reward()
         })
     });
+    let policies = (0..MODULES)
+        .map(|_| initial_policy(&config, &mut rng))
+        .collect();
+    let mut distributed = Gaps::distributed(policies);
+    group.bench_function(
+        BenchmarkId::new("gaps-distributed-learning", MODULES),
+        |b| {
+            b.iter(|| {
+                let mut robot = start.clone();
+                distributed
+                    .learn(&mut robot, &episode, 0.0, 1.0, &mut rng)
+                    .reward()
+            })
+        },
+    );
     group.finish();
 }
 

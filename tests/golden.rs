@@ -1,10 +1,11 @@
 //! Golden digests of fixed-seed runs: any change to the model, the turn
-//! order, the controllers or the generator shows up here. If a change is
-//! intended, explain it in the commit and update the digest.
+//! order, the controllers, the learners or the generator shows up here. If
+//! a change is intended, explain it in the commit and update the digest.
 
 use rand::Rng;
 use srmr_control::{builtin, Uniform};
 use srmr_lattice::{stream, Action, Cell, Controller, Episode, Observer, Robot, TurnOrder};
+use srmr_learn::{train, LearnConfig, Learner, Mode, ObservationKind, SupportKind};
 
 /// FNV-1a over every turn's (t, module, action, to).
 struct Digest(u64);
@@ -46,6 +47,69 @@ fn digest<C: Controller>(
     (d.0, r)
 }
 
+/// FNV-1a over the bits of a fixed-seed trial's parameters and curve.
+fn learning_digest(config: LearnConfig, seed: u64) -> u64 {
+    let config = config.resolve().unwrap();
+    let trained = train(
+        &config,
+        &Robot::block(config.modules).unwrap(),
+        seed,
+        |_| {},
+    );
+    let mut d = Digest(0xcbf29ce484222325);
+    for policy in &trained.policies {
+        policy.theta.iter().for_each(|t| d.eat(t.to_bits() as i64));
+    }
+    trained
+        .curve
+        .iter()
+        .for_each(|p| d.eat(p.reward.to_bits() as i64));
+    d.0
+}
+
+#[test]
+fn fixed_seed_trials_match_their_golden_digests() {
+    let base = LearnConfig {
+        modules: 6,
+        episodes: 150,
+        ..LearnConfig::default()
+    };
+    let got = [
+        learning_digest(
+            LearnConfig {
+                modules: 15,
+                ..base.clone()
+            },
+            1,
+        ),
+        learning_digest(
+            LearnConfig {
+                mode: Mode::Distributed,
+                prescreen: true,
+                support: SupportKind::OneHop,
+                ..base.clone()
+            },
+            2,
+        ),
+        learning_digest(
+            LearnConfig {
+                learner: Learner::Llgaps,
+                observation: ObservationKind::Extended,
+                ..base.clone()
+            },
+            3,
+        ),
+        learning_digest(
+            LearnConfig {
+                learner: Learner::Sarsa,
+                ..base
+            },
+            4,
+        ),
+    ];
+    assert_eq!(got, GOLDEN_TRIALS);
+}
+
 #[test]
 fn generator_streams_are_value_stable() {
     let mut rng = stream(0, 0);
@@ -76,4 +140,10 @@ const GOLDEN_DIGESTS: [u64; 4] = [
     112772867384989549,
     5487418267040171234,
     11625221904115175590,
+];
+const GOLDEN_TRIALS: [u64; 4] = [
+    11882625348486953072,
+    7205341899467375403,
+    220607784023237889,
+    17272113358603023508,
 ];

@@ -10,9 +10,10 @@ use crate::store::{fnv1a, read_trial, trial_path, write_atomic, StoreError, Tria
 use rayon::prelude::*;
 use srmr_control::{builtin, Uniform};
 use srmr_lattice::Robot;
-use srmr_learn::{test_policies, test_runs, train, PolicyFile, TestProtocol, TestRun};
+use srmr_learn::{test_policies, test_runs, train, Mode, PolicyFile, TestProtocol, TestRun};
 use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// Learning-curve values are stored as means of this many episodes.
@@ -31,6 +32,23 @@ pub struct Job {
 impl Job {
     pub fn seed(&self) -> u64 {
         fnv1a(format!("{}/{}", self.key, self.trial).as_bytes())
+    }
+
+    /// Module-steps of learning, a rough measure of the time the job takes
+    /// (a distributed learner's step costs about half as much again).
+    pub fn cost(&self) -> u64 {
+        match &self.subject {
+            Subject::Learn(c) => {
+                let stages: u64 = c.stage_sizes().iter().map(|&n| n as u64).sum();
+                let steps =
+                    (stages * c.stage_episodes + c.modules as u64 * c.episodes) * c.steps as u64;
+                match c.mode {
+                    Mode::Distributed => steps * 3 / 2,
+                    Mode::Centralized => steps,
+                }
+            }
+            Subject::Controller { .. } => 0,
+        }
     }
 }
 
@@ -173,14 +191,22 @@ pub fn run(
         .num_threads(threads.max(1))
         .build()
         .expect("a thread pool");
+    // Longest first, each thread taking the next job as it comes free: the
+    // run does not end with one thread on a long trial and the other idle.
+    // (Which thread runs a job does not change its result.)
+    let mut queue: Vec<&Job> = jobs.iter().collect();
+    queue.sort_by_key(|job| std::cmp::Reverse(job.cost()));
+    let next = AtomicUsize::new(0);
     pool.install(|| {
-        jobs.par_iter().try_for_each(|job| {
-            if !is_done(dir, job) {
-                let record = run_job(job);
-                let json = serde_json::to_string(&record).expect("serializes") + "\n";
-                write_atomic(&trial_path(dir, &job.key, job.trial), json.as_bytes())?;
+        (0..threads.max(1)).into_par_iter().try_for_each(|_| {
+            while let Some(&job) = queue.get(next.fetch_add(1, Ordering::Relaxed)) {
+                if !is_done(dir, job) {
+                    let record = run_job(job);
+                    let json = serde_json::to_string(&record).expect("serializes") + "\n";
+                    write_atomic(&trial_path(dir, &job.key, job.trial), json.as_bytes())?;
+                }
+                on_done(job);
             }
-            on_done(job);
             Ok(())
         })
     })

@@ -1,7 +1,8 @@
 //! Test runs of a learned policy or any controller (SPEC section 9).
 
 use crate::config::TestProtocol;
-use crate::policy::{policy_for, sample, EpisodeCache, Policy};
+use crate::policy::{policy_for, Policy};
+use crate::sampling::PolicyCache;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 use srmr_lattice::{stream, Action, Cell, Controller, Episode, Observer, Robot, Turn};
@@ -22,13 +23,13 @@ pub struct TestRun {
 #[derive(Clone, Debug)]
 pub struct PolicyController {
     policies: Vec<Policy>,
-    caches: Vec<EpisodeCache>,
+    caches: Vec<PolicyCache>,
     greedy: bool,
 }
 
 impl PolicyController {
     pub fn new(policies: Vec<Policy>, greedy: bool) -> PolicyController {
-        let caches = vec![EpisodeCache::default(); policies.len()];
+        let caches = vec![PolicyCache::default(); policies.len()];
         PolicyController {
             policies,
             caches,
@@ -60,7 +61,7 @@ impl Controller for PolicyController {
         if self.greedy {
             policy.greedy(o)
         } else {
-            sample(self.caches[k].get(policy, o), rng)
+            self.caches[k].sample(policy, o, rng)
         }
     }
 }

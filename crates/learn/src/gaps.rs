@@ -1,56 +1,88 @@
 //! GAPS (Algorithm 1) and LLGAPS (Algorithm 2): gradient ascent in policy
 //! space from per-episode counts.
 
-use crate::policy::{policy_for, sample, EpisodeCache, Policy, Representation};
+use crate::policy::{policy_for, Policy, Representation};
+use crate::sampling::PolicyCache;
 use rand::Rng;
 use srmr_lattice::{Action, Controller, Episode, EpisodeResult, Robot, Turn};
 
 /// One learner's experience in an episode: `N(o)`, times `o` was observed,
-/// and `C(o, a)`, times `a` was taken after `o`.
+/// and `C(o, a)`, times `a` was taken after `o`. Turns are [`Counts::record`]ed
+/// into a log, which costs a turn one store, and [`Counts::tally`]ed into
+/// the counts when the episode ends.
 #[derive(Clone, Debug, Default)]
 pub struct Counts {
-    /// Per observation: `C(o, a)` for the 9 actions, then `N(o)`, in one
-    /// row so that a turn touches one cache line.
+    /// Per observation: `C(o, a)` for the 9 actions, then `N(o)`.
     rows: Vec<[u32; 10]>,
+    /// `visited[..met]`: the observations met, in order of first meeting;
+    /// one slot per observation and one spare, so that tallying can write
+    /// every turn's observation and keep it only if it is new (no branch).
     visited: Vec<usize>,
+    met: usize,
+    /// Turns not yet tallied: `o << 4 | a`.
+    log: Vec<u32>,
 }
 
 impl Counts {
     pub fn new(size: usize) -> Counts {
         Counts {
             rows: vec![[0; 10]; size],
-            visited: Vec::new(),
+            visited: vec![0; size + 1],
+            met: 0,
+            log: Vec::new(),
         }
     }
 
     #[inline]
     pub fn record(&mut self, o: usize, a: Action) {
-        let row = &mut self.rows[o];
-        if row[9] == 0 {
-            self.visited.push(o);
+        self.log.push((o << 4 | a.index()) as u32);
+    }
+
+    /// Adds the recorded turns to the counts.
+    pub fn tally(&mut self) {
+        for &turn in &self.log {
+            let (o, a) = ((turn >> 4) as usize, (turn & 15) as usize);
+            let row = &mut self.rows[o];
+            row[a] += 1;
+            // Until the end of the tally, `N(o)` only marks a row as met.
+            let new = row[9] == 0;
+            row[9] += new as u32;
+            self.visited[self.met] = o;
+            self.met += new as usize;
         }
-        row[9] += 1;
-        row[a.index()] += 1;
+        for &o in &self.visited[..self.met] {
+            let row = &mut self.rows[o];
+            row[9] = row[..9].iter().sum();
+        }
+        self.log.clear();
     }
 
     pub fn clear(&mut self) {
-        for &o in &self.visited {
+        for &o in &self.visited[..self.met] {
             self.rows[o] = [0; 10];
         }
-        self.visited.clear();
+        self.met = 0;
+        self.log.clear();
     }
 
     /// Observations met this episode, in order of first meeting.
     pub fn visited(&self) -> &[usize] {
-        &self.visited
+        self.check_tallied();
+        &self.visited[..self.met]
     }
 
     pub fn n(&self, o: usize) -> u32 {
+        self.check_tallied();
         self.rows[o][9]
     }
 
     pub fn c(&self, o: usize, a: Action) -> u32 {
+        self.check_tallied();
         self.rows[o][a.index()]
+    }
+
+    fn check_tallied(&self) {
+        debug_assert!(self.log.is_empty(), "counts read before tally()");
     }
 }
 
@@ -96,8 +128,8 @@ pub fn add_trace<'p>(
 /// reward) or one per module (distributed: own counts, own reward).
 #[derive(Clone, Debug)]
 pub struct Gaps {
-    pub policies: Vec<Policy>,
-    caches: Vec<EpisodeCache>,
+    policies: Vec<Policy>,
+    caches: Vec<PolicyCache>,
     counts: Vec<Counts>,
 }
 
@@ -114,13 +146,22 @@ impl Gaps {
         let n = policies.len();
         Gaps {
             policies,
-            caches: vec![EpisodeCache::default(); n],
+            caches: vec![PolicyCache::default(); n],
             counts: vec![Counts::new(size); n],
         }
     }
 
     pub fn is_centralized(&self) -> bool {
         self.policies.len() == 1
+    }
+
+    /// The policies as learned so far (one, or one per module).
+    pub fn policies(&self) -> &[Policy] {
+        &self.policies
+    }
+
+    pub fn into_policies(self) -> Vec<Policy> {
+        self.policies
     }
 
     /// Runs one learning episode at `beta` and updates with rate `alpha`.
@@ -156,8 +197,10 @@ impl Gaps {
             .zip(&mut self.caches)
             .zip(&mut self.counts)
         {
-            policy.beta = beta;
-            cache.invalidate();
+            if policy.beta != beta {
+                policy.beta = beta;
+                cache.invalidate();
+            }
             counts.clear();
         }
         if !self.is_centralized() {
@@ -168,7 +211,9 @@ impl Gaps {
             caches: &mut self.caches,
             counts: &mut self.counts,
         };
-        episode.run(robot, &mut actor, rng, &mut ())
+        let result = episode.run(robot, &mut actor, rng, &mut ());
+        self.counts.iter_mut().for_each(Counts::tally);
+        result
     }
 
     /// The update after an episode: `theta += alpha * R * trace`.
@@ -184,15 +229,20 @@ impl Gaps {
                 continue;
             }
             let mut theta = std::mem::take(&mut policy.theta);
-            let cache = &self.caches[k];
+            let (cache, counts) = (&mut self.caches[k], &self.counts[k]);
             add_trace(
                 policy,
                 |o| cache.cached(o),
-                &self.counts[k],
+                counts,
                 alpha * reward,
                 &mut theta,
             );
             policy.theta = theta;
+            match policy.representation {
+                Representation::Tabular => counts.visited().iter().for_each(|&o| cache.forget(o)),
+                // A feature's parameters reach every observation it matches.
+                Representation::LogLinear { .. } => cache.invalidate(),
+            }
         }
     }
 
@@ -201,7 +251,8 @@ impl Gaps {
         &self.counts[k]
     }
 
-    /// `pi(. | o)` of learner `k` as the last episode used it.
+    /// `pi(. | o)` of learner `k` as the last episode used it, for an
+    /// observation `o` the episode met.
     pub fn episode_probabilities(&self, k: usize, o: usize) -> &[f64; 9] {
         self.caches[k].cached(o)
     }
@@ -210,7 +261,7 @@ impl Gaps {
 /// The controller during a learning episode: samples and counts.
 struct Actor<'a> {
     policies: &'a [Policy],
-    caches: &'a mut [EpisodeCache],
+    caches: &'a mut [PolicyCache],
     counts: &'a mut [Counts],
 }
 
@@ -220,7 +271,7 @@ impl Controller for Actor<'_> {
         let k = policy_for(self.policies.len(), turn.module);
         let policy = &self.policies[k];
         let o = policy.space.observe(turn);
-        let a = sample(self.caches[k].get(policy, o), rng);
+        let a = self.caches[k].sample(policy, o, rng);
         self.counts[k].record(o, a);
         a
     }

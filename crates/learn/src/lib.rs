@@ -36,7 +36,9 @@ mod features;
 mod file;
 mod gaps;
 mod policy;
+mod sampling;
 mod schedule;
+mod softmax;
 mod space;
 mod stats;
 mod td;
@@ -51,8 +53,10 @@ pub use evaluate::{is_stuck, mean_sd, test_policies, test_runs, PolicyController
 pub use features::{extended_masks, indicator_masks, standard_masks, Mask};
 pub use file::PolicyFile;
 pub use gaps::{add_trace, Counts, Gaps};
-pub use policy::{boltzmann, sample, EpisodeCache, Policy, Representation};
+pub use policy::{Policy, Representation};
+pub use sampling::{sample, PolicyCache};
 pub use schedule::Schedule;
+pub use softmax::boltzmann;
 pub use space::ObservationSpace;
 pub use stats::{
     block_means, bootstrap_ci, mann_whitney_u, mean, moving_average, sd, smoothed_mean_curve,

@@ -1,10 +1,11 @@
 //! Boltzmann policies over observations: tabular and log-linear.
 
 use crate::features::Mask;
+use crate::softmax::Boltzmann;
 use crate::space::ObservationSpace;
 use rand::{Rng, RngExt};
 use serde::{Deserialize, Serialize};
-use srmr_lattice::{Action, ActionSet};
+use srmr_lattice::Action;
 
 /// How parameters map to action scores.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -69,15 +70,25 @@ impl Policy {
 
     /// `pi(. | o)`; zero outside the allowed actions.
     pub fn probabilities(&self, o: usize) -> [f64; 9] {
+        self.boltzmann(o).p
+    }
+
+    /// `pi(. | o)` with its running sums.
+    #[inline]
+    pub(crate) fn boltzmann(&self, o: usize) -> Boltzmann {
         let allowed = self.space.allowed(o);
         if allowed.len() == 1 {
             // Often NOP alone (pre-screening, support bit): the softmax of one
             // action is exactly 1, so skip the scores and the exponential.
-            let mut p = [0.0; 9];
-            p[allowed.bits().trailing_zeros() as usize] = 1.0;
-            return p;
+            return Boltzmann::certain(allowed.bits().trailing_zeros() as usize);
         }
-        boltzmann(&self.scores(o), self.beta, allowed)
+        match &self.representation {
+            Representation::Tabular => {
+                let row = self.theta[o * 9..o * 9 + 9].try_into().expect("9 actions");
+                Boltzmann::new(row, self.beta, allowed)
+            }
+            Representation::LogLinear { .. } => Boltzmann::new(&self.scores(o), self.beta, allowed),
+        }
     }
 
     /// The most probable allowed action (ties to the lowest index).
@@ -86,23 +97,6 @@ impl Policy {
         let best = (0..9).fold(0, |b, a| if p[a] > p[b] { a } else { b });
         Action::ALL[best]
     }
-}
-
-/// Softmax of `beta * scores` over `allowed` (stable for large scores).
-pub fn boltzmann(scores: &[f64; 9], beta: f64, allowed: ActionSet) -> [f64; 9] {
-    let mut p = [0.0; 9];
-    let max = allowed
-        .iter()
-        .map(|a| beta * scores[a.index()])
-        .fold(f64::NEG_INFINITY, f64::max);
-    let mut total = 0.0;
-    for a in allowed.iter() {
-        let e = (beta * scores[a.index()] - max).exp();
-        p[a.index()] = e;
-        total += e;
-    }
-    p.iter_mut().for_each(|v| *v /= total);
-    p
 }
 
 /// Which of `policies` policies acts for `module`: the one shared policy
@@ -116,85 +110,10 @@ pub fn policy_for(policies: usize, module: usize) -> usize {
     }
 }
 
-/// Draws an action from `p`, with one uniform number.
-#[inline]
-pub fn sample<R: Rng + ?Sized>(p: &[f64; 9], rng: &mut R) -> Action {
-    let u: f64 = rng.random();
-    // The first action whose cumulative probability exceeds `u` is the
-    // number of cumulative sums at or below it; counted without branches,
-    // which the processor could not predict.
-    let mut acc = 0.0;
-    let mut below = 0;
-    let mut last = 0;
-    for (a, &pa) in p.iter().enumerate() {
-        acc += pa;
-        below += (u >= acc) as usize;
-        last = if pa > 0.0 { a } else { last };
-    }
-    // Rounding can leave the sum just under `u`: take the last possible action.
-    Action::ALL[if below < 9 { below } else { last }]
-}
-
-/// The probabilities of a fixed policy, computed once per observation the
-/// first time an episode meets it: sampling then costs O(1) per turn.
-#[derive(Clone, Debug, Default)]
-pub struct EpisodeCache {
-    /// Per observation: the epoch it was computed in, and `pi(. | o)`.
-    entries: Vec<(u32, [f64; 9])>,
-    epoch: u32,
-}
-
-impl EpisodeCache {
-    /// Forgets all cached probabilities (call when the policy changes).
-    pub fn invalidate(&mut self) {
-        self.epoch = self.epoch.wrapping_add(1);
-        if self.epoch == 0 {
-            self.entries.iter_mut().for_each(|e| e.0 = 0);
-            self.epoch = 1;
-        }
-    }
-
-    /// `pi(. | o)` under `policy`, computed on first use since `invalidate`.
-    #[inline]
-    pub fn get(&mut self, policy: &Policy, o: usize) -> &[f64; 9] {
-        if self.entries.len() <= o {
-            self.entries.resize(policy.space.size(), (0, [0.0; 9]));
-            self.epoch = self.epoch.max(1);
-        }
-        let entry = &mut self.entries[o];
-        if entry.0 != self.epoch {
-            *entry = (self.epoch, policy.probabilities(o));
-        }
-        &entry.1
-    }
-
-    /// Probabilities already computed this episode.
-    #[inline]
-    pub fn cached(&self, o: usize) -> &[f64; 9] {
-        debug_assert_eq!(
-            self.entries[o].0, self.epoch,
-            "observation {o} not met this episode"
-        );
-        &self.entries[o].1
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::features::standard_masks;
-
-    #[test]
-    fn boltzmann_respects_the_mask_and_beta() {
-        let mut s = [0.0; 9];
-        s[3] = 1.0;
-        let allowed: ActionSet = [Action::Nop, Action::E].into_iter().collect();
-        let p = boltzmann(&s, 2.0, allowed);
-        assert_eq!(p.iter().filter(|&&v| v > 0.0).count(), 2);
-        let expected = 2f64.exp() / (1.0 + 2f64.exp());
-        assert!((p[3] - expected).abs() < 1e-12);
-        assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-12);
-    }
 
     #[test]
     fn loglinear_scores_sum_active_masks() {
@@ -209,16 +128,5 @@ mod tests {
         let o = 1 | 64 | 128; // N, W, NW
         assert_eq!(policy.scores(o)[2], 0.5);
         assert_eq!(policy.scores(0)[2], 0.0);
-    }
-
-    #[test]
-    fn sampling_follows_probabilities() {
-        let mut p = [0.0; 9];
-        p[1] = 0.25;
-        p[5] = 0.75;
-        let mut rng = srmr_lattice::stream(1, 0);
-        let n = 20_000;
-        let fives = (0..n).filter(|_| sample(&p, &mut rng) == Action::S).count();
-        assert!((fives as f64 / n as f64 - 0.75).abs() < 0.02);
     }
 }

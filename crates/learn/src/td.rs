@@ -1,7 +1,8 @@
 //! Q-learning and Sarsa baselines (section 4.2.1): one shared table over
 //! observations, a transition per module from one of its turns to its next.
 
-use crate::policy::{boltzmann, sample};
+use crate::sampling::sample;
+use crate::softmax::boltzmann;
 use crate::space::ObservationSpace;
 use rand::Rng;
 use serde::{Deserialize, Serialize};

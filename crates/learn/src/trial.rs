@@ -125,7 +125,7 @@ pub fn train(
                     });
                 }
             }
-            gaps.policies
+            gaps.into_policies()
         }
         Learner::QLearning | Learner::Sarsa => {
             let kind = if config.learner == Learner::Sarsa {

@@ -6,13 +6,14 @@
 use rand::Rng;
 use srmr_lattice::{stream, Action, Controller, Episode, EpisodeResult, Robot, Turn, TurnOrder};
 use srmr_learn::{
-    add_trace, sample, standard_masks, Counts, Gaps, ObservationSpace, Policy, Representation,
+    add_trace, standard_masks, Counts, Gaps, ObservationSpace, Policy, PolicyCache, Representation,
 };
 
 /// Samples from a fixed policy exactly as a learner would (one uniform per
 /// turn), and records each module's own counts and the pooled counts.
 struct Recorder<'a> {
     policy: &'a Policy,
+    cache: PolicyCache,
     own: Vec<Counts>,
     pooled: Counts,
 }
@@ -20,10 +21,17 @@ struct Recorder<'a> {
 impl Controller for Recorder<'_> {
     fn choose<R: Rng + ?Sized>(&mut self, turn: &Turn<'_>, rng: &mut R) -> Action {
         let o = self.policy.space.observe(turn);
-        let a = sample(&self.policy.probabilities(o), rng);
+        let a = self.cache.sample(self.policy, o, rng);
         self.own[turn.module].record(o, a);
         self.pooled.record(o, a);
         a
+    }
+}
+
+impl Recorder<'_> {
+    fn tally(&mut self) {
+        self.own.iter_mut().for_each(Counts::tally);
+        self.pooled.tally();
     }
 }
 
@@ -72,6 +80,7 @@ fn pooled_trace_is_the_sum_of_module_traces() {
             let start = Robot::block(n).unwrap();
             let mut recorder = Recorder {
                 policy: &policy,
+                cache: PolicyCache::default(),
                 own: vec![Counts::new(256); n],
                 pooled: Counts::new(256),
             };
@@ -81,6 +90,7 @@ fn pooled_trace_is_the_sum_of_module_traces() {
                 &mut stream(seed, 1),
                 &mut (),
             );
+            recorder.tally();
             let r = result.reward();
             let pooled = trace(&policy, &recorder.pooled, r);
             let mut sum = vec![0.0; policy.theta.len()];
@@ -109,7 +119,7 @@ fn pooled_trace_is_the_sum_of_module_traces() {
             assert_eq!(lived, result);
             assert_eq!(gaps.counts(0).visited(), recorder.pooled.visited());
             gaps.update(&result, alpha);
-            let change: Vec<f64> = gaps.policies[0]
+            let change: Vec<f64> = gaps.policies()[0]
                 .theta
                 .iter()
                 .zip(&policy.theta)
@@ -159,14 +169,14 @@ fn centralized_update_is_the_sum_of_distributed_updates() {
             let alpha = 0.02;
             centralized.update(&same, alpha);
             distributed.update(&same, alpha);
-            let change_c: Vec<f64> = centralized.policies[0]
+            let change_c: Vec<f64> = centralized.policies()[0]
                 .theta
                 .iter()
                 .zip(&policy.theta)
                 .map(|(a, b)| a - b)
                 .collect();
             let mut change_d = vec![0.0; policy.theta.len()];
-            for p in &distributed.policies {
+            for p in distributed.policies() {
                 for (c, (a, b)) in change_d.iter_mut().zip(p.theta.iter().zip(&policy.theta)) {
                     *c += a - b;
                 }
@@ -188,7 +198,7 @@ fn centralized_update_is_the_sum_of_distributed_updates() {
             );
             own.update(&res_d, alpha);
             let mut change_own = vec![0.0; policy.theta.len()];
-            for (k, p) in own.policies.iter().enumerate() {
+            for (k, p) in own.policies().iter().enumerate() {
                 let r_k = res_d.displacement[k] as f64;
                 let want: Vec<f64> = trace(&policy, own.counts(k), alpha * r_k);
                 let change: Vec<f64> = p

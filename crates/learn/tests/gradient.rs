@@ -104,7 +104,7 @@ fn episode(mut policy: Policy, robot: &Robot, beta: f64) -> (Gaps, EpisodeResult
 
 /// The trace `add_trace(scale)` of the last episode of `gaps`.
 fn trace(gaps: &Gaps, scale: f64) -> Vec<f64> {
-    let policy = &gaps.policies[0];
+    let policy = &gaps.policies()[0];
     let mut out = vec![0.0; policy.theta.len()];
     add_trace(
         policy,
@@ -129,7 +129,7 @@ fn assert_close(what: &str, got: &[f64], want: &[f64]) {
 
 /// The probabilities the episode used are those of the policy at its beta.
 fn assert_cached_probabilities_are_the_policy(gaps: &Gaps) {
-    let policy = &gaps.policies[0];
+    let policy = &gaps.policies()[0];
     for &o in gaps.counts(0).visited() {
         let l = log_pi(policy, &policy.theta, o);
         let p = gaps.episode_probabilities(0, o);
@@ -149,7 +149,7 @@ fn assert_cached_probabilities_are_the_policy(gaps: &Gaps) {
 fn assert_update(mut gaps: Gaps, result: &EpisodeResult, exact: bool) {
     let alpha = 0.037;
     let reward = result.reward();
-    let before = gaps.policies[0].theta.clone();
+    let before = gaps.policies()[0].theta.clone();
     let unit = trace(&gaps, 1.0);
     // A zero reward changes nothing.
     gaps.update(
@@ -158,9 +158,9 @@ fn assert_update(mut gaps: Gaps, result: &EpisodeResult, exact: bool) {
         },
         alpha,
     );
-    assert_eq!(gaps.policies[0].theta, before);
+    assert_eq!(gaps.policies()[0].theta, before);
     gaps.update(result, alpha);
-    let after = &gaps.policies[0].theta;
+    let after = &gaps.policies()[0].theta;
     for k in 0..before.len() {
         if exact {
             // Tabular: one addition per parameter, so exactly the same float.
@@ -202,7 +202,7 @@ fn tabular_trace_is_gradient_over_beta() {
             for beta in [1.0, 2.5] {
                 let policy = Policy::zeros(space, Representation::Tabular, beta);
                 let (gaps, result) = episode(policy, &Robot::block(n).unwrap(), beta);
-                assert_eq!(gaps.policies[0].beta, beta);
+                assert_eq!(gaps.policies()[0].beta, beta);
                 assert_cached_probabilities_are_the_policy(&gaps);
                 let reward = result.reward();
                 // A table row only enters ln P through its own observation:
@@ -213,7 +213,7 @@ fn tabular_trace_is_gradient_over_beta() {
                     .iter()
                     .flat_map(|&o| o * 9..o * 9 + 9)
                     .collect();
-                let grad = numerical_gradient(&gaps.policies[0], gaps.counts(0), &rows);
+                let grad = numerical_gradient(&gaps.policies()[0], gaps.counts(0), &rows);
                 // The paper folds beta into alpha: trace = gradient / beta.
                 let want: Vec<f64> = grad.iter().map(|g| reward * g / beta).collect();
                 assert_close(
@@ -241,8 +241,8 @@ fn loglinear_trace_is_gradient() {
             let (gaps, result) = episode(policy, &Robot::block(n).unwrap(), beta);
             assert_cached_probabilities_are_the_policy(&gaps);
             let reward = result.reward();
-            let all: Vec<usize> = (0..gaps.policies[0].theta.len()).collect();
-            let grad = numerical_gradient(&gaps.policies[0], gaps.counts(0), &all);
+            let all: Vec<usize> = (0..gaps.policies()[0].theta.len()).collect();
+            let grad = numerical_gradient(&gaps.policies()[0], gaps.counts(0), &all);
             // Beta is inside Lambda: trace = gradient.
             let want: Vec<f64> = grad.iter().map(|g| reward * g).collect();
             assert!(

@@ -55,17 +55,17 @@ fn check(space: ObservationSpace, robot: &Robot, beta: f64, seed: u64) {
 
     // LLGAPS trace = beta * GAPS trace, parameter by parameter.
     let scale = 1.7;
-    let mut t1 = vec![0.0; gaps.policies[0].theta.len()];
-    let mut t2 = vec![0.0; ll.policies[0].theta.len()];
+    let mut t1 = vec![0.0; gaps.policies()[0].theta.len()];
+    let mut t2 = vec![0.0; ll.policies()[0].theta.len()];
     add_trace(
-        &gaps.policies[0],
+        &gaps.policies()[0],
         |o| gaps.episode_probabilities(0, o),
         c1,
         scale,
         &mut t1,
     );
     add_trace(
-        &ll.policies[0],
+        &ll.policies()[0],
         |o| ll.episode_probabilities(0, o),
         c2,
         scale,

@@ -121,7 +121,7 @@ fn gaps_never_takes_or_updates_screened_actions() {
                     }
                 }
             }
-            let policy = &gaps.policies[0];
+            let policy = &gaps.policies()[0];
             let mut moved = 0;
             for o in 0..space.size() {
                 let p = policy.probabilities(o);
@@ -187,7 +187,7 @@ fn llgaps_screened_actions_have_no_probability() {
         }
     }
     for o in 0..space.size() {
-        let p = gaps.policies[0].probabilities(o);
+        let p = gaps.policies()[0].probabilities(o);
         for a in Action::ALL {
             assert_eq!(
                 p[a.index()] == 0.0,

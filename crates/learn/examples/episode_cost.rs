@@ -1,0 +1,110 @@
+//! What learning costs against simulating, 15 modules, 50-step episodes; a
+//! harness for profilers (`perf record`, `valgrind --tool=callgrind`):
+//!
+//! ```text
+//! cargo run --release -p srmr-learn --example episode_cost -- MODE [N]
+//!   ratio   N simulation episodes (random controller) alternated with N GAPS
+//!           learning episodes: a machine whose speed drifts slows both alike
+//!   train   N episodes of `srmr train`'s centralized GAPS, then distributed
+//!   rows    over N learning episodes, the observations met per episode and
+//!           how many of them the episode before met too
+//!   softmax 10^6 policy rows computed again and sampled
+//! ```
+
+use srmr_control::Uniform;
+use srmr_lattice::{stream, Episode, Robot};
+use srmr_learn::{initial_policy, train, Gaps, LearnConfig, Mode, PolicyCache};
+use std::time::Instant;
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let n: u64 = args.get(2).map_or(10_000, |s| s.parse().expect("N"));
+    let start = Robot::block(15).unwrap();
+    let episode = Episode::default();
+    let config = |mode| {
+        LearnConfig {
+            mode,
+            episodes: n,
+            ..LearnConfig::default()
+        }
+        .resolve()
+        .unwrap()
+    };
+    match args.get(1).map_or("ratio", |s| s) {
+        "ratio" => {
+            let mut rng = stream(1, 0);
+            let mut gaps = Gaps::centralized(initial_policy(&config(Mode::Centralized), &mut rng));
+            let (mut sim, mut learn) = (0.0, 0.0);
+            for seed in 0..n {
+                let t = Instant::now();
+                let mut robot = start.clone();
+                episode.run(&mut robot, &mut Uniform, &mut stream(seed, 0), &mut ());
+                sim += t.elapsed().as_secs_f64();
+                let t = Instant::now();
+                let mut robot = start.clone();
+                gaps.learn(&mut robot, &episode, 0.0, 1.0, &mut rng);
+                learn += t.elapsed().as_secs_f64();
+            }
+            let us = |s: f64| s * 1e6 / n as f64;
+            println!(
+                "simulation {:.1} us, GAPS learning {:.1} us per episode: ratio {:.2}",
+                us(sim),
+                us(learn),
+                learn / sim
+            );
+        }
+        "train" => {
+            for mode in [Mode::Centralized, Mode::Distributed] {
+                let t = Instant::now();
+                train(&config(mode), &start, 1, |_| {});
+                let us = t.elapsed().as_secs_f64() * 1e6 / n as f64;
+                println!("{mode:?}: {us:.1} us per learning episode");
+            }
+        }
+        "rows" => {
+            for mode in [Mode::Centralized, Mode::Distributed] {
+                let config = config(mode);
+                let k = if mode == Mode::Distributed { 15 } else { 1 };
+                let mut rng = stream(1, 0);
+                let policies = (0..k).map(|_| initial_policy(&config, &mut rng)).collect();
+                let mut gaps = Gaps::distributed(policies);
+                let (mut met, mut again) = (0, 0);
+                let mut last: Vec<Vec<usize>> = vec![vec![]; k];
+                for _ in 0..n {
+                    gaps.learn(&mut start.clone(), &episode, 0.01, 1.0, &mut rng);
+                    for (j, last) in last.iter_mut().enumerate() {
+                        let now = gaps.counts(j).visited().to_vec();
+                        met += now.len();
+                        again += now.iter().filter(|o| last.contains(o)).count();
+                        *last = now;
+                    }
+                }
+                let per = |v: usize| v as f64 / n as f64;
+                println!(
+                    "{mode:?}: {:.1} observations met per episode, {:.1} met the episode before",
+                    per(met),
+                    per(again)
+                );
+            }
+        }
+        "softmax" => {
+            let mut rng = stream(1, 0);
+            let mut policy = initial_policy(&config(Mode::Centralized), &mut rng);
+            policy.randomize(1.0, &mut rng);
+            let mut cache = PolicyCache::default();
+            let rows = 1_000_000;
+            let t = Instant::now();
+            for i in 0..rows {
+                let o = (i * 97) % 256;
+                cache.forget(o);
+                std::hint::black_box(cache.sample(&policy, o, &mut rng));
+            }
+            let ns = t.elapsed().as_secs_f64() * 1e9 / rows as f64;
+            println!("{ns:.1} ns per row computed and sampled");
+        }
+        other => {
+            eprintln!("unknown mode `{other}`: ratio, train, rows or softmax");
+            std::process::exit(2);
+        }
+    }
+}

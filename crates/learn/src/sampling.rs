@@ -1,0 +1,158 @@
+//! Drawing actions: one uniform number against cumulative probabilities,
+//! and the per-episode cache that makes a turn cost O(1).
+
+use crate::policy::Policy;
+use rand::{Rng, RngExt};
+use srmr_lattice::Action;
+
+/// Draws an action from `p` with one uniform number.
+pub fn sample<R: Rng + ?Sized>(p: &[f64; 9], rng: &mut R) -> Action {
+    let mut total = 0.0;
+    let running = p.map(|v| {
+        total += v;
+        total
+    });
+    Thresholds(thresholds(p, &running, 1.0)).sample(rng)
+}
+
+/// What a uniform number `u` is compared with to draw from weights `w`:
+/// `scale` times their running sums `w[0] + ... + w[k]` for the actions `k`
+/// before the last possible one (`w > 0`), and infinite from it on. Then
+/// rounding that leaves the sum just under `u` picks the last possible
+/// action, and an action of weight zero is never drawn.
+#[inline(always)]
+pub(crate) fn thresholds(w: &[f64; 9], running: &[f64; 9], scale: f64) -> [f64; 8] {
+    let mut possible = 0u32;
+    for (a, &w) in w.iter().enumerate() {
+        possible |= ((w > 0.0) as u32) << a;
+    }
+    let last = 31 - (possible | 1).leading_zeros() as usize;
+    let mut t = [f64::INFINITY; 8];
+    for k in 0..8 {
+        t[k] = if k < last {
+            running[k] * scale
+        } else {
+            f64::INFINITY
+        };
+    }
+    t
+}
+
+/// [`thresholds`], in one cache line.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(align(64))]
+struct Thresholds([f64; 8]);
+
+impl Thresholds {
+    /// The first action whose cumulative probability exceeds `u` is the
+    /// number of thresholds at or below `u`, counted without branches
+    /// (which the processor could not predict).
+    #[inline]
+    fn sample<R: Rng + ?Sized>(&self, rng: &mut R) -> Action {
+        let u: f64 = rng.random();
+        let below: usize = self.0.iter().map(|&t| (u >= t) as usize).sum();
+        Action::ALL[below]
+    }
+}
+
+/// A policy's probabilities per observation, computed when first needed
+/// and kept until the parameters they come from change: sampling then
+/// costs O(1) per turn. Kept as separate arrays so that a turn reads one
+/// small stamp and one cache line of thresholds; the probabilities are
+/// read by the update.
+#[derive(Clone, Debug, Default)]
+pub struct PolicyCache {
+    /// Per observation: the generation its entries were computed in (0:
+    /// not computed, or forgotten).
+    stamps: Vec<u32>,
+    thresholds: Vec<Thresholds>,
+    probabilities: Vec<[f64; 9]>,
+    generation: u32,
+}
+
+impl PolicyCache {
+    /// Forgets every observation (the whole policy, or its beta, changed).
+    pub fn invalidate(&mut self) {
+        self.generation = self.generation.wrapping_add(1);
+        if self.generation == 0 {
+            self.stamps.iter_mut().for_each(|s| *s = 0);
+            self.generation = 1;
+        }
+    }
+
+    /// Forgets observation `o` (its parameters changed).
+    #[inline]
+    pub fn forget(&mut self, o: usize) {
+        if let Some(s) = self.stamps.get_mut(o) {
+            *s = 0;
+        }
+    }
+
+    /// Draws an action after observation `o` from `policy`.
+    #[inline(always)]
+    pub fn sample<R: Rng + ?Sized>(&mut self, policy: &Policy, o: usize, rng: &mut R) -> Action {
+        if self.stamps.get(o) != Some(&self.generation) {
+            self.compute(policy, o);
+        }
+        self.thresholds[o].sample(rng)
+    }
+
+    /// Computes the probabilities after `o`; out of line, so that the
+    /// turn loop stays small.
+    #[inline(never)]
+    fn compute(&mut self, policy: &Policy, o: usize) {
+        if self.stamps.len() <= o {
+            let size = policy.space.size();
+            self.stamps.resize(size, 0);
+            self.thresholds.resize(size, Thresholds([0.0; 8]));
+            self.probabilities.resize(size, [0.0; 9]);
+            self.generation = self.generation.max(1);
+        }
+        self.stamps[o] = self.generation;
+        let b = policy.boltzmann(o);
+        self.probabilities[o] = b.p;
+        self.thresholds[o] = Thresholds(b.thresholds);
+    }
+
+    /// The probabilities last computed after `o`: for every observation
+    /// met in the last episode, those the episode sampled from.
+    #[inline]
+    pub fn cached(&self, o: usize) -> &[f64; 9] {
+        &self.probabilities[o]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sampling_follows_probabilities() {
+        let mut p = [0.0; 9];
+        p[1] = 0.25;
+        p[5] = 0.75;
+        let mut rng = srmr_lattice::stream(1, 0);
+        let n = 20_000;
+        let fives = (0..n).filter(|_| sample(&p, &mut rng) == Action::S).count();
+        assert!((fives as f64 / n as f64 - 0.75).abs() < 0.02);
+    }
+
+    #[test]
+    fn impossible_actions_are_never_drawn() {
+        // The sum of the two probabilities rounds to just under 1.
+        let mut p = [0.0; 9];
+        p[2] = 0.1;
+        p[4] = 0.9 - 1e-16;
+        let running = [0.0, 0.0, 0.1, 0.1, 1.0 - 1e-16, 1.0, 1.0, 1.0, 1.0];
+        let t = thresholds(&p, &running, 1.0);
+        assert_eq!(t[..5], [0.0, 0.0, 0.1, 0.1, f64::INFINITY]);
+        let mut one = [0.0; 9];
+        one[7] = 1.0;
+        let mut rng = srmr_lattice::stream(2, 0);
+        assert!((0..1000).all(|_| sample(&one, &mut rng) == Action::ALL[7]));
+        assert!((0..1000).all(|_| {
+            let a = sample(&p, &mut rng);
+            a == Action::ALL[2] || a == Action::ALL[4]
+        }));
+    }
+}
