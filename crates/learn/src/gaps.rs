@@ -3,6 +3,7 @@
 
 use crate::policy::{policy_for, Policy, Representation};
 use crate::sampling::PolicyCache;
+use crate::space::ObservationSpace;
 use rand::Rng;
 use srmr_lattice::{Action, Controller, Episode, EpisodeResult, Robot, Turn};
 
@@ -207,6 +208,7 @@ impl Gaps {
             robot.shuffle_modules(rng);
         }
         let mut actor = Actor {
+            space: self.policies[0].space,
             policies: &self.policies,
             caches: &mut self.caches,
             counts: &mut self.counts,
@@ -260,6 +262,8 @@ impl Gaps {
 
 /// The controller during a learning episode: samples and counts.
 struct Actor<'a> {
+    /// Every policy's (they share it), read once rather than every turn.
+    space: ObservationSpace,
     policies: &'a [Policy],
     caches: &'a mut [PolicyCache],
     counts: &'a mut [Counts],
@@ -269,9 +273,8 @@ impl Controller for Actor<'_> {
     #[inline]
     fn choose<R: Rng + ?Sized>(&mut self, turn: &Turn<'_>, rng: &mut R) -> Action {
         let k = policy_for(self.policies.len(), turn.module);
-        let policy = &self.policies[k];
-        let o = policy.space.observe(turn);
-        let a = self.caches[k].sample(policy, o, rng);
+        let o = self.space.observe(turn);
+        let a = self.caches[k].sample(&self.policies[k], o, rng);
         self.counts[k].record(o, a);
         a
     }

@@ -73,7 +73,7 @@ impl Policy {
         self.boltzmann(o).p
     }
 
-    /// `pi(. | o)` with its running sums.
+    /// `pi(. | o)`, ready for sampling.
     #[inline]
     pub(crate) fn boltzmann(&self, o: usize) -> Boltzmann {
         let allowed = self.space.allowed(o);
