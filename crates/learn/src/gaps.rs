@@ -279,3 +279,58 @@ impl Controller for Actor<'_> {
         a
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::{LearnConfig, Learner, Mode, ObservationKind};
+    use crate::trial::initial_policy;
+    use srmr_lattice::stream;
+
+    /// Keeping probabilities across episodes must not change learning:
+    /// against a learner that forgets them all before every episode.
+    #[test]
+    fn kept_probabilities_learn_what_fresh_ones_would() {
+        for (learner, mode, observation) in [
+            (Learner::Gaps, Mode::Centralized, ObservationKind::Moore),
+            (Learner::Gaps, Mode::Distributed, ObservationKind::Moore),
+            (
+                Learner::Llgaps,
+                Mode::Centralized,
+                ObservationKind::Extended,
+            ),
+        ] {
+            let config = LearnConfig {
+                learner,
+                mode,
+                observation,
+                modules: 6,
+                ..LearnConfig::default()
+            }
+            .resolve()
+            .unwrap();
+            let start = Robot::block(6).unwrap();
+            let n = if mode == Mode::Distributed { 6 } else { 1 };
+            let mut rng = stream(5, 0);
+            let policies: Vec<Policy> = (0..n).map(|_| initial_policy(&config, &mut rng)).collect();
+            let (mut kept, mut fresh) = (
+                Gaps::distributed(policies.clone()),
+                Gaps::distributed(policies),
+            );
+            let (mut rng_k, mut rng_f) = (stream(6, 0), stream(6, 0));
+            let episode = Episode {
+                steps: 30,
+                ..Episode::default()
+            };
+            for e in 0..300 {
+                // A beta that stays put for a while, then moves.
+                let beta = 1.0 + (e / 100) as f64;
+                fresh.caches.iter_mut().for_each(PolicyCache::invalidate);
+                let rk = kept.learn(&mut start.clone(), &episode, 0.05, beta, &mut rng_k);
+                let rf = fresh.learn(&mut start.clone(), &episode, 0.05, beta, &mut rng_f);
+                assert_eq!(rk, rf, "{learner:?} {mode:?}: episode {e}");
+            }
+            assert_eq!(kept.policies, fresh.policies, "{learner:?} {mode:?}");
+        }
+    }
+}

@@ -1,5 +1,5 @@
 //! Drawing actions: one uniform number against cumulative probabilities,
-//! and the per-episode cache that makes a turn cost O(1).
+//! and the cache of a policy's probabilities that makes a turn cost O(1).
 
 use crate::policy::Policy;
 use rand::{Rng, RngExt};
@@ -27,7 +27,7 @@ pub(crate) fn thresholds(w: &[f64; 9], running: &[f64; 9], scale: f64) -> [f64; 
         possible |= ((w > 0.0) as u32) << a;
     }
     let last = 31 - (possible | 1).leading_zeros() as usize;
-    let mut t = [f64::INFINITY; 8];
+    let mut t = [0.0; 8];
     for k in 0..8 {
         t[k] = if k < last {
             running[k] * scale
