@@ -8,7 +8,7 @@
 //!   train   N episodes of `srmr train`'s centralized GAPS, then distributed
 //!   rows    over N learning episodes, the observations met per episode and
 //!           how many of them the episode before met too
-//!   softmax 10^6 policy rows computed again and sampled
+//!   softmax 10^6 policy rows computed when met, and side by side
 //! ```
 
 use srmr_control::Uniform;
@@ -95,12 +95,17 @@ fn main() {
             let rows = 1_000_000;
             let t = Instant::now();
             for i in 0..rows {
-                let o = (i * 97) % 256;
-                cache.forget(o);
-                std::hint::black_box(cache.sample(&policy, o, &mut rng));
+                cache.invalidate();
+                std::hint::black_box(cache.sample(&policy, (i * 97) % 256, &mut rng));
             }
-            let ns = t.elapsed().as_secs_f64() * 1e9 / rows as f64;
-            println!("{ns:.1} ns per row computed and sampled");
+            let ns = |t: Instant| t.elapsed().as_secs_f64() * 1e9 / rows as f64;
+            println!("{:.1} ns per row computed when met", ns(t));
+            let t = Instant::now();
+            for _ in 0..rows / 256 {
+                (0..256).for_each(|o| cache.forget(o));
+                cache.prepare(&policy);
+            }
+            println!("{:.1} ns per row computed side by side", ns(t));
         }
         other => {
             eprintln!("unknown mode `{other}`: ratio, train, rows or softmax");

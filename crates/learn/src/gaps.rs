@@ -202,6 +202,7 @@ impl Gaps {
                 policy.beta = beta;
                 cache.invalidate();
             }
+            cache.prepare(policy);
             counts.clear();
         }
         if !self.is_centralized() {
@@ -240,11 +241,11 @@ impl Gaps {
                 &mut theta,
             );
             policy.theta = theta;
-            match policy.representation {
-                Representation::Tabular => counts.visited().iter().for_each(|&o| cache.forget(o)),
+            if let Representation::LogLinear { .. } = policy.representation {
                 // A feature's parameters reach every observation it matches.
-                Representation::LogLinear { .. } => cache.invalidate(),
+                cache.invalidate();
             }
+            counts.visited().iter().for_each(|&o| cache.forget(o));
         }
     }
 
@@ -287,8 +288,9 @@ mod tests {
     use crate::trial::initial_policy;
     use srmr_lattice::stream;
 
-    /// Keeping probabilities across episodes must not change learning:
-    /// against a learner that forgets them all before every episode.
+    /// Keeping probabilities across episodes, and computing changed rows
+    /// side by side, must not change learning: against a learner that
+    /// computes every row when its episode first meets it.
     #[test]
     fn kept_probabilities_learn_what_fresh_ones_would() {
         for (learner, mode, observation) in [
@@ -325,7 +327,7 @@ mod tests {
             for e in 0..300 {
                 // A beta that stays put for a while, then moves.
                 let beta = 1.0 + (e / 100) as f64;
-                fresh.caches.iter_mut().for_each(PolicyCache::invalidate);
+                fresh.caches.iter_mut().for_each(|c| *c = PolicyCache::default());
                 let rk = kept.learn(&mut start.clone(), &episode, 0.05, beta, &mut rng_k);
                 let rf = fresh.learn(&mut start.clone(), &episode, 0.05, beta, &mut rng_f);
                 assert_eq!(rk, rf, "{learner:?} {mode:?}: episode {e}");

@@ -2,8 +2,10 @@
 //! and the cache of a policy's probabilities that makes a turn cost O(1).
 
 use crate::policy::Policy;
+use crate::softmax::{Rows, ROWS};
 use rand::{Rng, RngExt};
 use srmr_lattice::Action;
+use std::hint::select_unpredictable;
 
 /// Draws an action from `p` with one uniform number.
 pub fn sample<R: Rng + ?Sized>(p: &[f64; 9], rng: &mut R) -> Action {
@@ -27,15 +29,8 @@ pub(crate) fn thresholds(w: &[f64; 9], running: &[f64; 9], scale: f64) -> [f64; 
         possible |= ((w > 0.0) as u32) << a;
     }
     let last = 31 - (possible | 1).leading_zeros() as usize;
-    let mut t = [0.0; 8];
-    for k in 0..8 {
-        t[k] = if k < last {
-            running[k] * scale
-        } else {
-            f64::INFINITY
-        };
-    }
-    t
+    // Selects, not branches on `last` (which the processor could not predict).
+    std::array::from_fn(|k| select_unpredictable(k < last, running[k] * scale, f64::INFINITY))
 }
 
 /// [`thresholds`], in one cache line.
@@ -60,6 +55,11 @@ impl Thresholds {
 /// costs O(1) per turn. Kept as separate arrays so that a turn reads one
 /// small stamp and one cache line of thresholds; the probabilities are
 /// read by the update.
+///
+/// Rows whose parameters changed are [`forget`](PolicyCache::forget)ten and
+/// computed again together, [`ROWS`] at a time, by
+/// [`prepare`](PolicyCache::prepare) before the next episode: a learner meets
+/// most of them again, and a turn that computes its row must wait for it.
 #[derive(Clone, Debug, Default)]
 pub struct PolicyCache {
     /// Per observation: the generation its entries were computed in (0:
@@ -68,10 +68,13 @@ pub struct PolicyCache {
     thresholds: Vec<Thresholds>,
     probabilities: Vec<[f64; 9]>,
     generation: u32,
+    /// Rows forgotten since the last `prepare`.
+    pending: Vec<usize>,
 }
 
 impl PolicyCache {
     /// Forgets every observation (the whole policy, or its beta, changed).
+    /// Rows forgotten before are still computed by the next `prepare`.
     pub fn invalidate(&mut self) {
         self.generation = self.generation.wrapping_add(1);
         if self.generation == 0 {
@@ -80,12 +83,41 @@ impl PolicyCache {
         }
     }
 
-    /// Forgets observation `o` (its parameters changed).
+    /// Forgets observation `o` (its parameters changed), to be computed
+    /// again by the next [`prepare`](PolicyCache::prepare). Until then,
+    /// [`cached`](PolicyCache::cached) still gives the old probabilities.
     #[inline]
     pub fn forget(&mut self, o: usize) {
         if let Some(s) = self.stamps.get_mut(o) {
-            *s = 0;
+            if *s != 0 {
+                *s = 0;
+                self.pending.push(o);
+            }
         }
+    }
+
+    /// Computes every forgotten row again, side by side.
+    pub fn prepare(&mut self, policy: &Policy) {
+        let pending = std::mem::take(&mut self.pending);
+        for chunk in pending.chunks(ROWS) {
+            // Spare lanes compute a harmless row: NOP alone.
+            let mut scores = [[0.0; ROWS]; 9];
+            let mut allowed = [1u16; ROWS];
+            for (l, &o) in chunk.iter().enumerate() {
+                for (a, s) in policy.scores(o).into_iter().enumerate() {
+                    scores[a][l] = s;
+                }
+                allowed[l] = policy.space.allowed(o).bits();
+            }
+            let rows = Rows::new(&scores, policy.beta, &allowed);
+            for (l, &o) in chunk.iter().enumerate() {
+                self.stamps[o] = self.generation;
+                self.probabilities[o] = std::array::from_fn(|a| rows.p[a][l]);
+                self.thresholds[o] = Thresholds(std::array::from_fn(|k| rows.thresholds[k][l]));
+            }
+        }
+        self.pending = pending;
+        self.pending.clear();
     }
 
     /// Draws an action after observation `o` from `policy`.

@@ -5,6 +5,7 @@
 
 use crate::sampling::thresholds;
 use srmr_lattice::ActionSet;
+use std::hint::select_unpredictable;
 
 /// Softmax of `beta * scores` over `allowed` (stable for large scores);
 /// zero outside `allowed`.
@@ -50,11 +51,7 @@ impl Boltzmann {
         let mut x = [f64::NEG_INFINITY; LANES];
         for a in 0..9 {
             let allowed = bits >> a & 1 == 1;
-            x[a] = if allowed {
-                beta * scores[a]
-            } else {
-                f64::NEG_INFINITY
-            };
+            x[a] = select_unpredictable(allowed, beta * scores[a], f64::NEG_INFINITY);
         }
         let max = max(&x);
         let mut e = [0.0; LANES];
@@ -91,23 +88,111 @@ impl Boltzmann {
     }
 }
 
+/// How many rows [`Rows::new`] computes side by side.
+pub(crate) const ROWS: usize = 8;
+
+/// Boltzmann distributions of [`ROWS`] policy rows at once, laid out by
+/// action: lane `l` of every array is row `l`. Each lane does exactly the
+/// operations of [`Boltzmann::new`], so gives its bits; but the maximum,
+/// the sums and the thresholds run down the actions within a lane, with no
+/// shuffling across lanes, and no lane is padding. For the rows an update
+/// changed, computed before the episode that meets them again.
+pub(crate) struct Rows {
+    pub p: [[f64; ROWS]; 9],
+    pub thresholds: [[f64; ROWS]; 8],
+}
+
+impl Rows {
+    /// `scores[a][l]` is the score of action `a` in row `l`, and bit `a` of
+    /// `allowed[l]` says whether `a` is allowed there.
+    #[inline]
+    pub fn new(scores: &[[f64; ROWS]; 9], beta: f64, allowed: &[u16; ROWS]) -> Rows {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2.
+            return unsafe { Rows::new_avx2(scores, beta, allowed) };
+        }
+        Rows::new_portable(scores, beta, allowed)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn new_avx2(scores: &[[f64; ROWS]; 9], beta: f64, allowed: &[u16; ROWS]) -> Rows {
+        Rows::new_portable(scores, beta, allowed)
+    }
+
+    #[inline(always)]
+    fn new_portable(scores: &[[f64; ROWS]; 9], beta: f64, allowed: &[u16; ROWS]) -> Rows {
+        let mut x = [[0.0; ROWS]; 9];
+        for a in 0..9 {
+            for l in 0..ROWS {
+                let ok = allowed[l] >> a & 1 == 1;
+                x[a][l] = select_unpredictable(ok, beta * scores[a][l], f64::NEG_INFINITY);
+            }
+        }
+        // The same largest value as the tree of `max` (only the sign of a
+        // zero could differ, and it does not reach e^(x - max)).
+        let mut max = x[0];
+        for xa in &x[1..] {
+            for l in 0..ROWS {
+                max[l] = if xa[l] > max[l] { xa[l] } else { max[l] };
+            }
+        }
+        let mut e = [[0.0; ROWS]; 9];
+        for a in 0..9 {
+            for l in 0..ROWS {
+                e[a][l] = exp(x[a][l] - max[l]);
+            }
+        }
+        let mut inverse = [0.0; ROWS];
+        for l in 0..ROWS {
+            let total = ((e[0][l] + e[1][l]) + (e[2][l] + e[3][l]))
+                + ((e[4][l] + e[5][l]) + (e[6][l] + e[7][l]))
+                + e[8][l];
+            inverse[l] = 1.0 / total;
+        }
+        let mut p = [[0.0; ROWS]; 9];
+        for a in 0..9 {
+            for l in 0..ROWS {
+                p[a][l] = e[a][l] * inverse[l];
+            }
+        }
+        // Threshold `k` is finite while a later action is possible: `k <
+        // last` in the terms of [`thresholds`].
+        let mut running = [[0.0; ROWS]; 8];
+        let mut sum = [0.0; ROWS];
+        for a in 0..8 {
+            for l in 0..ROWS {
+                sum[l] += e[a][l];
+                running[a][l] = sum[l];
+            }
+        }
+        let mut thresholds = [[0.0; ROWS]; 8];
+        let mut later = [false; ROWS];
+        for k in (0..8).rev() {
+            for l in 0..ROWS {
+                later[l] |= e[k + 1][l] > 0.0;
+                let t = running[k][l] * inverse[l];
+                thresholds[k][l] = select_unpredictable(later[l], t, f64::INFINITY);
+            }
+        }
+        Rows { p, thresholds }
+    }
+}
+
 /// The largest lane, by a tree of comparisons (no NaNs here).
 #[inline(always)]
 fn max(x: &[f64; LANES]) -> f64 {
     let m = |a: f64, b: f64| if a > b { a } else { b };
-    let pairs = [
-        m(x[0], x[1]),
-        m(x[2], x[3]),
-        m(x[4], x[5]),
-        m(x[6], x[7]),
-        m(x[8], x[9]),
-    ];
-    m(m(m(pairs[0], pairs[1]), m(pairs[2], pairs[3])), pairs[4])
+    let pairs: [f64; LANES / 2] = std::array::from_fn(|i| m(x[2 * i], x[2 * i + 1]));
+    let quads: [f64; LANES / 4] = std::array::from_fn(|i| m(pairs[2 * i], pairs[2 * i + 1]));
+    m(m(quads[0], quads[1]), quads[2])
 }
 
-/// Nine actions padded to an even number of lanes, so that the compiler
-/// fills vector registers and leaves no scalar tail.
-const LANES: usize = 10;
+/// Nine actions padded to three vectors of four lanes, so that the compiler
+/// fills vector registers and leaves no scalar tail (nor masked stores,
+/// which the loads after them would wait for).
+const LANES: usize = 12;
 
 const LOG2_E: f64 = std::f64::consts::LOG2_E;
 /// `ln 2` split so that `k * LN2_HI` is exact for `|k| < 2^11` (fdlibm's split).
@@ -206,6 +291,48 @@ mod tests {
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: checked just above.
                 assert_eq!(unsafe { Boltzmann::new_avx2(&scores, 1.5, allowed) }, want);
+            }
+        }
+    }
+
+    #[test]
+    fn rows_side_by_side_give_each_row_its_bits() {
+        let mut rng = srmr_lattice::stream(4, 0);
+        for i in 0..2_000u16 {
+            let mut scores = [[0.0; ROWS]; 9];
+            let mut allowed = [0u16; ROWS];
+            for l in 0..ROWS {
+                for row in scores.iter_mut() {
+                    // Some rows wide enough that e^x underflows to zero.
+                    let wide = if l % 3 == 0 { 600.0 } else { 3.0 };
+                    row[l] = rand::RngExt::random_range(&mut rng, -wide..wide);
+                }
+                // Every mask, one allowed action alone among them.
+                allowed[l] = 1 | i.wrapping_mul(31).wrapping_add(l as u16 * 7919) & 0x1ff;
+                if l == 5 {
+                    allowed[l] = 1 << (i % 9);
+                }
+            }
+            let rows = Rows::new_portable(&scores, 1.5, &allowed);
+            for l in 0..ROWS {
+                let row = std::array::from_fn(|a| scores[a][l]);
+                let set = ActionSet::from_bits(allowed[l]);
+                let want = if set.len() == 1 {
+                    Boltzmann::certain(allowed[l].trailing_zeros() as usize)
+                } else {
+                    Boltzmann::new_portable(&row, 1.5, set)
+                };
+                let got = Boltzmann {
+                    p: std::array::from_fn(|a| rows.p[a][l]),
+                    thresholds: std::array::from_fn(|k| rows.thresholds[k][l]),
+                };
+                assert_eq!(got, want, "row {l} of batch {i}");
+            }
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: checked just above.
+                let avx2 = unsafe { Rows::new_avx2(&scores, 1.5, &allowed) };
+                assert_eq!((avx2.p, avx2.thresholds), (rows.p, rows.thresholds));
             }
         }
     }
