@@ -1,89 +1,80 @@
 //! GAPS (Algorithm 1) and LLGAPS (Algorithm 2): gradient ascent in policy
 //! space from per-episode counts.
 
-use crate::policy::{policy_for, Policy, Representation};
+use crate::policy::{Policy, Representation};
 use crate::sampling::PolicyCache;
 use crate::space::ObservationSpace;
 use rand::Rng;
 use srmr_lattice::{Action, Controller, Episode, EpisodeResult, Robot, Turn};
 
 /// One learner's experience in an episode: `N(o)`, times `o` was observed,
-/// and `C(o, a)`, times `a` was taken after `o`. Turns are [`Counts::record`]ed
-/// into a log, which costs a turn one store, and [`Counts::tally`]ed into
-/// the counts when the episode ends.
+/// and `C(o, a)`, times `a` was taken after `o`. A turn's
+/// [`Counts::record`] adds to `C(o, a)` and marks `o` met, two stores that
+/// nothing in the episode waits for; [`Counts::tally`] lists the met
+/// observations and sums `N(o)` when the episode ends.
 #[derive(Clone, Debug, Default)]
 pub struct Counts {
     /// Per observation: `C(o, a)` for the 9 actions, then `N(o)`.
     rows: Vec<[u32; 10]>,
-    /// `visited[..met]`: the observations met, in order of first meeting;
-    /// one slot per observation and one spare, so that tallying can write
-    /// every turn's observation and keep it only if it is new (no branch).
+    /// Bit `o % 64` of word `o / 64`: `o` met this episode.
+    met: Vec<u64>,
+    /// The observations met, in increasing order (after `tally`).
     visited: Vec<usize>,
-    met: usize,
-    /// Turns not yet tallied: `o << 4 | a`.
-    log: Vec<u32>,
 }
 
 impl Counts {
     pub fn new(size: usize) -> Counts {
         Counts {
             rows: vec![[0; 10]; size],
-            visited: vec![0; size + 1],
-            met: 0,
-            log: Vec::new(),
+            met: vec![0; size.div_ceil(64)],
+            visited: Vec::new(),
         }
     }
 
     #[inline]
     pub fn record(&mut self, o: usize, a: Action) {
-        self.log.push((o << 4 | a.index()) as u32);
+        self.rows[o][a.index()] += 1;
+        self.met[o / 64] |= 1 << (o % 64);
     }
 
-    /// Adds the recorded turns to the counts.
+    /// Lists the observations met and sums their counts into `N(o)`.
     pub fn tally(&mut self) {
-        for &turn in &self.log {
-            let (o, a) = ((turn >> 4) as usize, (turn & 15) as usize);
-            let row = &mut self.rows[o];
-            row[a] += 1;
-            // Until the end of the tally, `N(o)` only marks a row as met.
-            let new = row[9] == 0;
-            row[9] += new as u32;
-            self.visited[self.met] = o;
-            self.met += new as usize;
+        self.visited.clear();
+        for (w, &word) in self.met.iter().enumerate() {
+            let mut bits = word;
+            while bits != 0 {
+                let o = w * 64 + bits.trailing_zeros() as usize;
+                let row = &mut self.rows[o];
+                row[9] = row[..9].iter().sum();
+                self.visited.push(o);
+                bits &= bits - 1;
+            }
         }
-        for &o in &self.visited[..self.met] {
-            let row = &mut self.rows[o];
-            row[9] = row[..9].iter().sum();
-        }
-        self.log.clear();
     }
 
     pub fn clear(&mut self) {
-        for &o in &self.visited[..self.met] {
-            self.rows[o] = [0; 10];
+        for (w, word) in self.met.iter_mut().enumerate() {
+            while *word != 0 {
+                self.rows[w * 64 + word.trailing_zeros() as usize] = [0; 10];
+                *word &= *word - 1;
+            }
         }
-        self.met = 0;
-        self.log.clear();
+        self.visited.clear();
     }
 
-    /// Observations met this episode, in order of first meeting.
+    /// Observations met this episode, in increasing order (after `tally`).
     pub fn visited(&self) -> &[usize] {
-        self.check_tallied();
-        &self.visited[..self.met]
+        &self.visited
     }
 
+    /// `N(o)` (after `tally`).
     pub fn n(&self, o: usize) -> u32 {
-        self.check_tallied();
         self.rows[o][9]
     }
 
+    /// `C(o, a)`.
     pub fn c(&self, o: usize, a: Action) -> u32 {
-        self.check_tallied();
         self.rows[o][a.index()]
-    }
-
-    fn check_tallied(&self) {
-        debug_assert!(self.log.is_empty(), "counts read before tally()");
     }
 }
 
@@ -208,15 +199,31 @@ impl Gaps {
         if !self.is_centralized() {
             robot.shuffle_modules(rng);
         }
-        let mut actor = Actor {
+        let space = self.policies[0].space;
+        let result = match (self.is_centralized(), space.is_moore()) {
+            (true, true) => self.run::<true, true, R>(robot, episode, rng),
+            (true, false) => self.run::<true, false, R>(robot, episode, rng),
+            (false, true) => self.run::<false, true, R>(robot, episode, rng),
+            (false, false) => self.run::<false, false, R>(robot, episode, rng),
+        };
+        self.counts.iter_mut().for_each(Counts::tally);
+        result
+    }
+
+    /// The episode with an actor compiled for one kind of learner.
+    fn run<const SHARED: bool, const MOORE: bool, R: Rng + ?Sized>(
+        &mut self,
+        robot: &mut Robot,
+        episode: &Episode,
+        rng: &mut R,
+    ) -> EpisodeResult {
+        let mut actor = Actor::<SHARED, MOORE> {
             space: self.policies[0].space,
             policies: &self.policies,
             caches: &mut self.caches,
             counts: &mut self.counts,
         };
-        let result = episode.run(robot, &mut actor, rng, &mut ());
-        self.counts.iter_mut().for_each(Counts::tally);
-        result
+        episode.run(robot, &mut actor, rng, &mut ())
     }
 
     /// The update after an episode: `theta += alpha * R * trace`.
@@ -262,7 +269,10 @@ impl Gaps {
 }
 
 /// The controller during a learning episode: samples and counts.
-struct Actor<'a> {
+/// Compiled for one kind of learner, so that a turn does only what it
+/// needs: `SHARED`, one policy for all modules (centralized); `MOORE`, the
+/// plain Moore observation (no extended bits, no support bit).
+struct Actor<'a, const SHARED: bool, const MOORE: bool> {
     /// Every policy's (they share it), read once rather than every turn.
     space: ObservationSpace,
     policies: &'a [Policy],
@@ -270,11 +280,15 @@ struct Actor<'a> {
     counts: &'a mut [Counts],
 }
 
-impl Controller for Actor<'_> {
+impl<const SHARED: bool, const MOORE: bool> Controller for Actor<'_, SHARED, MOORE> {
     #[inline]
     fn choose<R: Rng + ?Sized>(&mut self, turn: &Turn<'_>, rng: &mut R) -> Action {
-        let k = policy_for(self.policies.len(), turn.module);
-        let o = self.space.observe(turn);
+        let k = if SHARED { 0 } else { turn.module };
+        let o = if MOORE {
+            turn.observation().index()
+        } else {
+            self.space.observe(turn)
+        };
         let a = self.caches[k].sample(&self.policies[k], o, rng);
         self.counts[k].record(o, a);
         a

@@ -26,6 +26,12 @@ impl ObservationSpace {
         prescreen: false,
     };
 
+    /// Whether a module observes just its Moore neighbourhood (pre-screened
+    /// or not).
+    pub fn is_moore(&self) -> bool {
+        !self.extended && self.support.is_none()
+    }
+
     fn base_bits(&self) -> u32 {
         if self.extended {
             12
