@@ -46,7 +46,19 @@ impl Thresholds {
     fn sample<R: Rng + ?Sized>(&self, rng: &mut R) -> Action {
         let u: f64 = rng.random();
         let below: usize = self.0.iter().map(|&t| (u >= t) as usize).sum();
-        Action::ALL[below]
+        // A match the compiler makes a copy of `below`, where indexing
+        // `Action::ALL` would load from memory on the turn's critical path.
+        match below {
+            0 => Action::Nop,
+            1 => Action::N,
+            2 => Action::NE,
+            3 => Action::E,
+            4 => Action::SE,
+            5 => Action::S,
+            6 => Action::SW,
+            7 => Action::W,
+            _ => Action::NW,
+        }
     }
 }
 
