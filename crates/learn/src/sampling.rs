@@ -5,7 +5,6 @@ use crate::policy::Policy;
 use crate::softmax::{Rows, ROWS};
 use rand::{Rng, RngExt};
 use srmr_lattice::Action;
-use std::hint::select_unpredictable;
 
 /// Draws an action from `p` with one uniform number.
 pub fn sample<R: Rng + ?Sized>(p: &[f64; 9], rng: &mut R) -> Action {
@@ -29,8 +28,15 @@ pub(crate) fn thresholds(w: &[f64; 9], running: &[f64; 9], scale: f64) -> [f64; 
         possible |= ((w > 0.0) as u32) << a;
     }
     let last = 31 - (possible | 1).leading_zeros() as usize;
-    // Selects, not branches on `last` (which the processor could not predict).
-    std::array::from_fn(|k| select_unpredictable(k < last, running[k] * scale, f64::INFINITY))
+    let mut t = [0.0; 8];
+    for k in 0..8 {
+        t[k] = if k < last {
+            running[k] * scale
+        } else {
+            f64::INFINITY
+        };
+    }
+    t
 }
 
 /// [`thresholds`], in one cache line.
@@ -128,6 +134,7 @@ impl PolicyCache {
                 self.thresholds[o] = Thresholds(std::array::from_fn(|k| rows.thresholds[k][l]));
             }
         }
+        // Keep the allocation for the next episode's rows.
         self.pending = pending;
         self.pending.clear();
     }

@@ -51,7 +51,11 @@ impl Boltzmann {
         let mut x = [f64::NEG_INFINITY; LANES];
         for a in 0..9 {
             let allowed = bits >> a & 1 == 1;
-            x[a] = select_unpredictable(allowed, beta * scores[a], f64::NEG_INFINITY);
+            x[a] = if allowed {
+                beta * scores[a]
+            } else {
+                f64::NEG_INFINITY
+            };
         }
         let max = max(&x);
         let mut e = [0.0; LANES];
