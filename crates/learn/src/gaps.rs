@@ -341,7 +341,10 @@ mod tests {
             for e in 0..300 {
                 // A beta that stays put for a while, then moves.
                 let beta = 1.0 + (e / 100) as f64;
-                fresh.caches.iter_mut().for_each(|c| *c = PolicyCache::default());
+                fresh
+                    .caches
+                    .iter_mut()
+                    .for_each(|c| *c = PolicyCache::default());
                 let rk = kept.learn(&mut start.clone(), &episode, 0.05, beta, &mut rng_k);
                 let rf = fresh.learn(&mut start.clone(), &episode, 0.05, beta, &mut rng_f);
                 assert_eq!(rk, rf, "{learner:?} {mode:?}: episode {e}");
