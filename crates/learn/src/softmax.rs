@@ -5,7 +5,6 @@
 
 use crate::sampling::thresholds;
 use srmr_lattice::ActionSet;
-use std::hint::select_unpredictable;
 
 /// Softmax of `beta * scores` over `allowed` (stable for large scores);
 /// zero outside `allowed`.
@@ -131,7 +130,11 @@ impl Rows {
         for a in 0..9 {
             for l in 0..ROWS {
                 let ok = allowed[l] >> a & 1 == 1;
-                x[a][l] = select_unpredictable(ok, beta * scores[a][l], f64::NEG_INFINITY);
+                x[a][l] = if ok {
+                    beta * scores[a][l]
+                } else {
+                    f64::NEG_INFINITY
+                };
             }
         }
         // The same largest value as the tree of `max` (only the sign of a
@@ -165,11 +168,11 @@ impl Rows {
         // last` in the terms of [`thresholds`].
         let mut running = [[0.0; ROWS]; 8];
         let mut sum = [0.0; ROWS];
-        for a in 0..8 {
+        for (a, running) in running.iter_mut().enumerate() {
             for l in 0..ROWS {
                 sum[l] += e[a][l];
-                running[a][l] = sum[l];
             }
+            *running = sum;
         }
         let mut thresholds = [[0.0; ROWS]; 8];
         let mut later = [false; ROWS];
@@ -177,7 +180,7 @@ impl Rows {
             for l in 0..ROWS {
                 later[l] |= e[k + 1][l] > 0.0;
                 let t = running[k][l] * inverse[l];
-                thresholds[k][l] = select_unpredictable(later[l], t, f64::INFINITY);
+                thresholds[k][l] = if later[l] { t } else { f64::INFINITY };
             }
         }
         Rows { p, thresholds }
