@@ -5,6 +5,8 @@
 //! cargo run --release -p srmr-learn --example episode_cost -- MODE [N]
 //!   ratio   N simulation episodes (random controller) alternated with N GAPS
 //!           learning episodes: a machine whose speed drifts slows both alike
+//!   sim     N simulation episodes alone (random controller)
+//!   learn   N GAPS learning episodes alone, for instruction counts
 //!   train   N episodes of `srmr train`'s centralized GAPS, then distributed
 //!   rows    over N learning episodes, the observations met per episode and
 //!           how many of them the episode before met too
@@ -52,6 +54,28 @@ fn main() {
                 us(learn),
                 learn / sim
             );
+        }
+        "sim" => {
+            let mut total = 0.0;
+            for seed in 0..n {
+                let mut robot = start.clone();
+                total += episode
+                    .run(&mut robot, &mut Uniform, &mut stream(seed, 0), &mut ())
+                    .reward();
+            }
+            println!("total reward {total}");
+        }
+        "learn" => {
+            let mut rng = stream(1, 0);
+            let mut gaps = Gaps::centralized(initial_policy(&config(Mode::Centralized), &mut rng));
+            let mut total = 0.0;
+            for _ in 0..n {
+                let mut robot = start.clone();
+                total += gaps
+                    .learn(&mut robot, &episode, 0.0, 1.0, &mut rng)
+                    .reward();
+            }
+            println!("total reward {total}");
         }
         "train" => {
             for mode in [Mode::Centralized, Mode::Distributed] {
@@ -108,7 +132,7 @@ fn main() {
             println!("{:.1} ns per row computed side by side", ns(t));
         }
         other => {
-            eprintln!("unknown mode `{other}`: ratio, train, rows or softmax");
+            eprintln!("unknown mode `{other}`: ratio, sim, learn, train, rows or softmax");
             std::process::exit(2);
         }
     }

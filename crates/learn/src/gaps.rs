@@ -89,21 +89,26 @@ pub fn add_trace<'p>(
     scale: f64,
     out: &mut [f64],
 ) {
-    for &o in counts.visited() {
-        let p = probs(o);
-        let row = &counts.rows[o];
+    // `C(o, .) - pi(. | o) N(o)`; the representation is matched once, so
+    // that a tabular row is one slice whose nine additions vectorize.
+    let d = |o: usize| {
+        let (p, row) = (probs(o), &counts.rows[o]);
         let n = row[9] as f64;
-        let mut d = [0.0; 9];
-        for a in 0..9 {
-            d[a] = row[a] as f64 - p[a] * n;
-        }
-        match &policy.representation {
-            Representation::Tabular => {
+        std::array::from_fn::<f64, 9, _>(|a| row[a] as f64 - p[a] * n)
+    };
+    match &policy.representation {
+        Representation::Tabular => {
+            for &o in counts.visited() {
+                let d = d(o);
+                let out: &mut [f64; 9] = (&mut out[o * 9..o * 9 + 9]).try_into().expect("9");
                 for a in 0..9 {
-                    out[o * 9 + a] += scale * d[a];
+                    out[a] += scale * d[a];
                 }
             }
-            Representation::LogLinear { masks } => {
+        }
+        Representation::LogLinear { masks } => {
+            for &o in counts.visited() {
+                let d = d(o);
                 for (m, mask) in masks.iter().enumerate() {
                     if mask.matches(o) {
                         for a in 0..9 {

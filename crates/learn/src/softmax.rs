@@ -111,10 +111,23 @@ impl Rows {
     #[inline]
     pub fn new(scores: &[[f64; ROWS]; 9], beta: f64, allowed: &[u16; ROWS]) -> Rows {
         #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the processor has AVX2.
-            return unsafe { Rows::new_avx2(scores, beta, allowed) };
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                // SAFETY: the processor has AVX-512F.
+                return unsafe { Rows::new_avx512(scores, beta, allowed) };
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the processor has AVX2.
+                return unsafe { Rows::new_avx2(scores, beta, allowed) };
+            }
         }
+        Rows::new_portable(scores, beta, allowed)
+    }
+
+    /// One vector of eight lanes per action.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn new_avx512(scores: &[[f64; ROWS]; 9], beta: f64, allowed: &[u16; ROWS]) -> Rows {
         Rows::new_portable(scores, beta, allowed)
     }
 
@@ -336,10 +349,16 @@ mod tests {
                 assert_eq!(got, want, "row {l} of batch {i}");
             }
             #[cfg(target_arch = "x86_64")]
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: checked just above.
-                let avx2 = unsafe { Rows::new_avx2(&scores, 1.5, &allowed) };
-                assert_eq!((avx2.p, avx2.thresholds), (rows.p, rows.thresholds));
+            {
+                let same = |other: Rows| (other.p, other.thresholds) == (rows.p, rows.thresholds);
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: checked just above.
+                    assert!(same(unsafe { Rows::new_avx2(&scores, 1.5, &allowed) }));
+                }
+                if std::arch::is_x86_feature_detected!("avx512f") {
+                    // SAFETY: checked just above.
+                    assert!(same(unsafe { Rows::new_avx512(&scores, 1.5, &allowed) }));
+                }
             }
         }
     }
