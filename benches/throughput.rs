@@ -5,8 +5,10 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use srmr_control::{builtin, Uniform};
-use srmr_lattice::{stream, Controller, Episode, Robot};
+use srmr_lattice::{stream, Controller, Episode, Robot, SimRng};
 use srmr_learn::{initial_policy, Gaps, LearnConfig};
+use std::hint::black_box;
+use std::time::{Duration, Instant};
 
 const MODULES: usize = 15;
 const EPISODES: u64 = 20;
@@ -41,10 +43,31 @@ fn simulation(c: &mut Criterion) {
     group.finish();
 }
 
+/// A simulation episode of the random controller from `start`. Never
+/// inlined, like [`learning_episode`], so that criterion's benchmarks and
+/// [`alternating`] time the same machine code.
+#[inline(never)]
+fn simulation_episode(start: &Robot, episode: &Episode, seed: u64) -> f64 {
+    let mut robot = start.clone();
+    episode
+        .run(&mut robot, &mut Uniform, &mut stream(seed, 0), &mut ())
+        .reward()
+}
+
+/// A GAPS learning episode from `start`: sample, count, update. With alpha
+/// zero the policy stays as it started, exploring like the random one, and
+/// the update still computes and applies its (zero) step and the changed
+/// rows' probabilities.
+#[inline(never)]
+fn learning_episode(gaps: &mut Gaps, start: &Robot, episode: &Episode, rng: &mut SimRng) -> f64 {
+    let mut robot = start.clone();
+    gaps.learn(&mut robot, episode, 0.0, 1.0, rng).reward()
+}
+
 /// One episode each: the random controller (what a simulation episode
-/// costs) against a GAPS learning episode (sample, count, update) of a
-/// policy early in learning, when it still explores like the random one,
-/// centralized and distributed (one policy per module, start cells permuted).
+/// costs) against a GAPS learning episode of a policy early in learning,
+/// centralized and distributed (one policy per module, start cells
+/// permuted).
 fn learning(c: &mut Criterion) {
     let start = Robot::block(MODULES).unwrap();
     let episode = Episode::default();
@@ -54,21 +77,14 @@ fn learning(c: &mut Criterion) {
     group.bench_function(BenchmarkId::new("simulation-random", MODULES), |b| {
         b.iter(|| {
             seed += 1;
-            let mut robot = start.clone();
-            episode
-                .run(&mut robot, &mut Uniform, &mut stream(seed, 0), &mut ())
-                .reward()
+            simulation_episode(&start, &episode, seed)
         })
     });
     let config = LearnConfig::default().resolve().unwrap();
     let mut rng = stream(1, 0);
     let mut gaps = Gaps::centralized(initial_policy(&config, &mut rng));
     group.bench_function(BenchmarkId::new("gaps-learning", MODULES), |b| {
-        b.iter(|| {
-            let mut robot = start.clone();
-            gaps.learn(&mut robot, &episode, 0.0, 1.0, &mut rng)
-                .reward()
-        })
+        b.iter(|| learning_episode(&mut gaps, &start, &episode, &mut rng))
     });
     let policies = (0..MODULES)
         .map(|_| initial_policy(&config, &mut rng))
@@ -76,16 +92,40 @@ fn learning(c: &mut Criterion) {
     let mut distributed = Gaps::distributed(policies);
     group.bench_function(
         BenchmarkId::new("gaps-distributed-learning", MODULES),
-        |b| {
-            b.iter(|| {
-                let mut robot = start.clone();
-                distributed
-                    .learn(&mut robot, &episode, 0.0, 1.0, &mut rng)
-                    .reward()
-            })
-        },
+        |b| b.iter(|| learning_episode(&mut distributed, &start, &episode, &mut rng)),
     );
     group.finish();
+    alternating(&start, &episode);
+}
+
+/// Criterion times the two episodes one benchmark after the other, so a
+/// host whose speed drifts moves their ratio. This times them alternately,
+/// episode by episode, so that drift slows both alike, and prints the
+/// ratio: the median of five blocks of 2,000 pairs, and their range.
+fn alternating(start: &Robot, episode: &Episode) {
+    let config = LearnConfig::default().resolve().unwrap();
+    let mut rng = stream(1, 0);
+    let mut gaps = Gaps::centralized(initial_policy(&config, &mut rng));
+    let mut ratios: Vec<f64> = (0..5u64)
+        .map(|block| {
+            let (mut sim, mut learn) = (Duration::ZERO, Duration::ZERO);
+            for seed in block * 2_000..(block + 1) * 2_000 {
+                let t = Instant::now();
+                black_box(simulation_episode(start, episode, seed));
+                sim += t.elapsed();
+                let t = Instant::now();
+                black_box(learning_episode(&mut gaps, start, episode, &mut rng));
+                learn += t.elapsed();
+            }
+            learn.as_secs_f64() / sim.as_secs_f64()
+        })
+        .collect();
+    ratios.sort_by(f64::total_cmp);
+    println!(
+        "episode/gaps-learning over episode/simulation-random, alternating \
+         episode by episode: {:.2}x (median of 5 blocks; {:.2}-{:.2})",
+        ratios[2], ratios[0], ratios[4]
+    );
 }
 
 criterion_group!(benches, simulation, learning);

@@ -1,12 +1,11 @@
 //! What learning costs against simulating, 15 modules, 50-step episodes; a
-//! harness for profilers (`perf record`, `valgrind --tool=callgrind`):
+//! harness for profilers (`perf record`, `valgrind --tool=callgrind`). The
+//! ratio of the two is measured by `cargo bench --bench throughput`.
 //!
 //! ```text
 //! cargo run --release -p srmr-learn --example episode_cost -- MODE [N]
-//!   ratio   N simulation episodes (random controller) alternated with N GAPS
-//!           learning episodes: a machine whose speed drifts slows both alike
 //!   sim     N simulation episodes alone (random controller)
-//!   learn   N GAPS learning episodes alone, for instruction counts
+//!   learn   N GAPS learning episodes alone (the default)
 //!   train   N episodes of `srmr train`'s centralized GAPS, then distributed
 //!   rows    over N learning episodes, the observations met per episode and
 //!           how many of them the episode before met too
@@ -32,29 +31,7 @@ fn main() {
         .resolve()
         .unwrap()
     };
-    match args.get(1).map_or("ratio", |s| s) {
-        "ratio" => {
-            let mut rng = stream(1, 0);
-            let mut gaps = Gaps::centralized(initial_policy(&config(Mode::Centralized), &mut rng));
-            let (mut sim, mut learn) = (0.0, 0.0);
-            for seed in 0..n {
-                let t = Instant::now();
-                let mut robot = start.clone();
-                episode.run(&mut robot, &mut Uniform, &mut stream(seed, 0), &mut ());
-                sim += t.elapsed().as_secs_f64();
-                let t = Instant::now();
-                let mut robot = start.clone();
-                gaps.learn(&mut robot, &episode, 0.0, 1.0, &mut rng);
-                learn += t.elapsed().as_secs_f64();
-            }
-            let us = |s: f64| s * 1e6 / n as f64;
-            println!(
-                "simulation {:.1} us, GAPS learning {:.1} us per episode: ratio {:.2}",
-                us(sim),
-                us(learn),
-                learn / sim
-            );
-        }
+    match args.get(1).map_or("learn", |s| s) {
         "sim" => {
             let mut total = 0.0;
             for seed in 0..n {
@@ -132,7 +109,7 @@ fn main() {
             println!("{:.1} ns per row computed side by side", ns(t));
         }
         other => {
-            eprintln!("unknown mode `{other}`: ratio, sim, learn, train, rows or softmax");
+            eprintln!("unknown mode `{other}`: sim, learn, train, rows or softmax");
             std::process::exit(2);
         }
     }
