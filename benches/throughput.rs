@@ -1,10 +1,12 @@
 //! Simulation throughput in module-steps per second (one module-step is one
 //! module's turn: observe, choose, try the move), and the cost of a GAPS
 //! learning episode against a simulation episode of the same size.
-//! 15 modules, 50-step episodes.
+//! 15 modules, 50-step episodes; and the simulation of 1,000- and
+//! 10,000-module blocks, 10-step episodes (the cost per module-step should
+//! stay flat as robots grow).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use srmr_control::{builtin, Uniform};
+use srmr_control::{builtin, RuleSet, Uniform};
 use srmr_lattice::{stream, Controller, Episode, Robot, SimRng};
 use srmr_learn::{initial_policy, Gaps, LearnConfig};
 use std::hint::black_box;
@@ -52,6 +54,44 @@ fn simulation_episode(start: &Robot, episode: &Episode, seed: u64) -> f64 {
     episode
         .run(&mut robot, &mut Uniform, &mut stream(seed, 0), &mut ())
         .reward()
+}
+
+/// A simulation episode of the hand-designed gait from `start`.
+#[inline(never)]
+fn hand_episode(start: &Robot, episode: &Episode, hand: &mut RuleSet, seed: u64) -> f64 {
+    let mut robot = start.clone();
+    episode
+        .run(&mut robot, hand, &mut stream(seed, 0), &mut ())
+        .reward()
+}
+
+/// Large robots: blocks of 1,000 and 10,000 modules.
+fn large(c: &mut Criterion) {
+    let mut group = c.benchmark_group("large");
+    group.sample_size(20);
+    let episode = Episode {
+        steps: 10,
+        ..Episode::default()
+    };
+    let mut hand = builtin("hand").unwrap();
+    for modules in [1_000, 10_000] {
+        let start = Robot::block(modules).unwrap();
+        group.throughput(Throughput::Elements((modules * episode.steps) as u64));
+        let mut seed = 0;
+        group.bench_function(BenchmarkId::new("random", modules), |b| {
+            b.iter(|| {
+                seed += 1;
+                simulation_episode(&start, &episode, seed)
+            })
+        });
+        group.bench_function(BenchmarkId::new("hand", modules), |b| {
+            b.iter(|| {
+                seed += 1;
+                hand_episode(&start, &episode, &mut hand, seed)
+            })
+        });
+    }
+    group.finish();
 }
 
 /// A GAPS learning episode from `start`: sample, count, update. With alpha
@@ -128,5 +168,5 @@ fn alternating(start: &Robot, episode: &Episode) {
     );
 }
 
-criterion_group!(benches, simulation, learning);
+criterion_group!(benches, simulation, learning, large);
 criterion_main!(benches);

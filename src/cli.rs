@@ -8,12 +8,23 @@ use std::path::PathBuf;
 #[command(
     name = "srmr",
     version,
-    about = "Simulate, control and learn self-reconfigurable modular robots (sliding-square model)"
+    about = "Simulate, control and learn self-reconfigurable modular robots (sliding-square model)",
+    after_help = LIMITS
 )]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
 }
+
+/// The limits every input is checked against before any work (the README
+/// says why each is what it is).
+const LIMITS: &str = "Limits (larger inputs are refused, exit status 2):
+  modules a robot    1,000,000, in a grid of at most 2^28 cells (its bounding box and margins)
+  steps a run        10,000,000          episodes a trial   10,000,000 (IGAPS stages included)
+  test runs          1,000,000           trials a condition 10,000
+  threads            256                 pictures           2^25 module positions kept (frames × modules)
+  files              shapes 16 MiB; rules, TOML and manifests 1 MiB; policies and trials 96 MiB
+  parameters         131,072 a policy; |values| up to 1e6 for init_scale, partial_strength, alpha, beta";
 
 #[derive(Subcommand, Debug)]
 pub enum Command {
@@ -59,13 +70,13 @@ pub struct ControllerArgs {
 /// Which robot, and how an episode runs.
 #[derive(Args, Debug, Clone)]
 pub struct RunArgs {
-    /// Start from the block of N modules (SPEC section 6) [default: 15, or the policy's].
+    /// Start from the block of N modules (SPEC section 6), at most 1,000,000 [default: 15, or the policy's].
     #[arg(long, value_name = "N", conflicts_with = "shape")]
     pub modules: Option<usize>,
     /// Start from the robot in a shape file.
     #[arg(long, value_name = "FILE")]
     pub shape: Option<PathBuf>,
-    /// Time steps T [default: 50, or the policy's test length].
+    /// Time steps T, at most 10,000,000 [default: 50, or the policy's test length].
     #[arg(long, value_name = "T")]
     pub steps: Option<usize>,
     /// Seed of the random generator.
@@ -88,7 +99,7 @@ pub struct PlayArgs {
     /// Write an SVG film strip of the --frames steps.
     #[arg(long, value_name = "FILE")]
     pub svg: Option<PathBuf>,
-    /// Write an animated GIF of every step.
+    /// Write an animated GIF of every step (steps × modules at most 2^25).
     #[arg(long, value_name = "FILE")]
     pub gif: Option<PathBuf>,
     /// Steps to draw, e.g. `0,10,20` (default: every step for --show, six
@@ -114,7 +125,7 @@ pub struct TrainArgs {
     /// Modules of the start block.
     #[arg(long, value_name = "N")]
     pub modules: Option<usize>,
-    /// Learning episodes.
+    /// Learning episodes, at most 10,000,000.
     #[arg(long, value_name = "E")]
     pub episodes: Option<u64>,
     /// Steps per episode.
@@ -135,6 +146,10 @@ pub struct TrainArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Check the config and the output paths, print the resolved config
+    /// (every default filled in) as TOML, and learn nothing.
+    #[arg(long)]
+    pub check: bool,
 }
 
 #[derive(Args, Debug)]
@@ -143,7 +158,7 @@ pub struct EvalArgs {
     pub controller: ControllerArgs,
     #[command(flatten)]
     pub run: RunArgs,
-    /// Number of test runs K.
+    /// Number of test runs K, at most 1,000,000.
     #[arg(long, value_name = "K", default_value_t = 100)]
     pub runs: u64,
     /// Print one JSON object.
@@ -182,7 +197,7 @@ pub struct ReproduceArgs {
     /// Results directory [default: results/SCALE].
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
-    /// Trials run in parallel [default: the number of cores].
+    /// Trials run in parallel, at most 256 [default: the number of cores].
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
     /// Run only every N-th trial starting at I (0 <= I < N), e.g. `--shard 0/4`.

@@ -1,7 +1,7 @@
 //! Reading a learning config: the TOML file, then `--set` and flag
 //! overrides, each error naming the key (and the line, for the file).
 
-use anyhow::{anyhow, Result};
+use anyhow::{anyhow, bail, Result};
 use srmr_learn::LearnConfig;
 use std::path::Path;
 use toml::{Table, Value};
@@ -12,8 +12,7 @@ pub fn load(path: Option<&Path>, overrides: &[(String, String)]) -> Result<Learn
     let (name, text) = match path {
         Some(p) => (
             p.display().to_string(),
-            std::fs::read_to_string(p)
-                .map_err(|e| anyhow!("{}:1: cannot read the file: {e}", p.display()))?,
+            srmr_lattice::InputError::read(p, srmr_lattice::limits::MAX_TEXT_BYTES)?,
         ),
         None => ("(no config file)".to_string(), String::new()),
     };
@@ -21,6 +20,11 @@ pub fn load(path: Option<&Path>, overrides: &[(String, String)]) -> Result<Learn
     let mut table: Table = toml::from_str(&text).map_err(|e| located(&name, &text, &e))?;
     toml::from_str::<LearnConfig>(&text).map_err(|e| located(&name, &text, &e))?;
     for (key, value) in overrides {
+        // Config keys are at most two deep (`test.steps`); a deeper one is
+        // unknown, and refused before it nests tables.
+        if key.split('.').count() > 2 || key.split('.').any(|k| k.trim().is_empty()) {
+            bail!("--set {}: no such config key", brief(key));
+        }
         let parsed: Value = toml::from_str::<Table>(&format!("v = {value}"))
             .ok()
             .and_then(|mut t| t.remove("v"))
@@ -49,9 +53,17 @@ pub fn load(path: Option<&Path>, overrides: &[(String, String)]) -> Result<Learn
 fn describe(overrides: &[(String, String)]) -> String {
     overrides
         .iter()
-        .map(|(k, v)| format!("{k}={v}"))
+        .map(|(k, v)| format!("{}={}", brief(k), brief(v)))
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+/// `s`, or its first 40 characters and an ellipsis.
+fn brief(s: &str) -> String {
+    match s.char_indices().nth(40) {
+        Some((at, _)) => format!("{}…", &s[..at]),
+        None => s.to_string(),
+    }
 }
 
 /// Sets a possibly dotted key (`test.steps`).

@@ -20,7 +20,7 @@ pub enum AnyController {
 /// A controller and, for a policy, the file it came from.
 pub struct Chosen {
     pub controller: AnyController,
-    pub file: Option<PolicyFile>,
+    pub file: Option<(std::path::PathBuf, PolicyFile)>,
 }
 
 impl AnyController {
@@ -31,7 +31,7 @@ impl AnyController {
                 AnyController::Policy(PolicyController::new(file.policies.clone(), false));
             return Ok(Chosen {
                 controller,
-                file: Some(file),
+                file: Some((path.clone(), file)),
             });
         }
         let controller = if let Some(path) = &args.rules {

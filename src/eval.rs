@@ -2,10 +2,12 @@
 
 use crate::cli::EvalArgs;
 use crate::controller::AnyController;
+use crate::progress;
 use crate::run::RunConfig;
 use anyhow::{bail, Result};
 use serde::Serialize;
-use srmr_learn::{mean_sd, test_runs, TestProtocol, TestRun};
+use srmr_learn::{mean_sd, test_run, TestProtocol, TestRun, MAX_RUNS};
+use std::io::Write;
 
 #[derive(Serialize)]
 struct EvalReport {
@@ -20,12 +22,12 @@ struct EvalReport {
     runs: Vec<TestRun>,
 }
 
-pub fn run(args: &EvalArgs) -> Result<()> {
+pub fn run(args: &EvalArgs, out: &mut dyn Write) -> Result<()> {
+    if !(1..=MAX_RUNS).contains(&args.runs) {
+        bail!("--runs must be from 1 to {MAX_RUNS} (srmr's limit), not {}", args.runs);
+    }
     let chosen = AnyController::from_args(&args.controller)?;
     let config = RunConfig::from_args(&args.run, &chosen)?;
-    if args.runs == 0 {
-        bail!("--runs must be at least 1");
-    }
     let mut sampled = chosen.controller;
     let mut greedy = sampled.greedy();
     let protocol = TestProtocol {
@@ -33,14 +35,28 @@ pub fn run(args: &EvalArgs) -> Result<()> {
         runs: args.runs,
         order: config.episode.order,
     };
-    let runs = test_runs(
-        &mut sampled,
-        &mut greedy,
-        &config.robot,
-        &protocol,
-        config.seed,
-        config.permute,
+    let work = 2 * protocol.runs * (protocol.steps as u64).saturating_mul(config.robot.len() as u64);
+    let bar = progress::bar(
+        protocol.runs,
+        "{bar:40} {pos}/{len} test runs, {elapsed} (eta {eta})",
+        work < progress::LONG_RUN,
     );
+    let runs: Vec<TestRun> = (0..protocol.runs)
+        .map(|k| {
+            let run = test_run(
+                &mut sampled,
+                &mut greedy,
+                &config.robot,
+                &protocol,
+                config.seed,
+                config.permute,
+                k,
+            );
+            bar.inc(1);
+            run
+        })
+        .collect();
+    bar.finish_and_clear();
     let (mean_reward, sd_reward) = mean_sd(&runs);
     let report = EvalReport {
         mean_reward,
@@ -54,9 +70,10 @@ pub fn run(args: &EvalArgs) -> Result<()> {
         runs,
     };
     if args.json {
-        println!("{}", serde_json::to_string(&report)?);
+        writeln!(out, "{}", serde_json::to_string(&report)?)?;
     } else {
-        println!(
+        writeln!(
+            out,
             "reward {:.3} ± {:.3} (sd) over {} runs; stuck {}, frozen {}  ({} modules, {} steps, order {}, seed {})",
             report.mean_reward,
             report.sd_reward,
@@ -67,7 +84,7 @@ pub fn run(args: &EvalArgs) -> Result<()> {
             report.steps,
             report.order,
             report.seed
-        );
+        )?;
     }
     Ok(())
 }

@@ -19,8 +19,9 @@ struct ModuleReport {
     prescreened: Vec<&'static str>,
 }
 
-pub fn run(args: &InspectArgs) -> Result<()> {
+pub fn run(args: &InspectArgs, out: &mut dyn std::io::Write) -> Result<()> {
     let robot = Shape::read(&args.shape)?.into_robot();
+    let executable = robot.executable_all();
     let report = Report {
         modules: (0..robot.len())
             .map(|i| {
@@ -29,22 +30,27 @@ pub fn run(args: &InspectArgs) -> Result<()> {
                 ModuleReport {
                     cell: [c.x, c.y],
                     observation: obs.bits(),
-                    executable: robot.executable(i).names(),
+                    executable: executable[i].names(),
                     prescreened: obs.prescreened().names(),
                 }
             })
             .collect(),
     };
     if args.json {
-        println!("{}", serde_json::to_string(&report)?);
+        serde_json::to_writer(&mut *out, &report)?;
+        writeln!(out)?;
     } else {
-        print!(
+        write!(
+            out,
             "{}",
             render(&args.shape.display().to_string(), &robot, &report)
-        );
+        )?;
     }
     Ok(())
 }
+
+/// The largest picture drawn, in cells.
+const PICTURE_CELLS: usize = 1 << 20;
 
 /// A module's label in the picture: 0-9, then a-z, then A-Z, then `#`.
 fn label(i: usize) -> char {
@@ -61,18 +67,23 @@ fn render(name: &str, robot: &Robot, report: &Report) -> String {
     );
     let max_y = cells.iter().map(|c| c.y).max().unwrap_or(0);
     let _ = writeln!(out, "{name}: {} modules\n", robot.len());
-    for y in (0..=max_y).rev() {
-        let _ = write!(out, "{y:>4} ");
-        for x in min_x..=max_x {
-            let ch = cells
-                .iter()
-                .position(|c| c.x == x && c.y == y)
-                .map_or('.', label);
-            let _ = write!(out, " {ch}");
+    let (width, height) = ((max_x - min_x + 1) as usize, (max_y + 1) as usize);
+    if width.saturating_mul(height) <= PICTURE_CELLS {
+        let mut rows = vec![vec!['.'; width]; height];
+        for (i, c) in cells.iter().enumerate() {
+            rows[(max_y - c.y) as usize][(c.x - min_x) as usize] = label(i);
         }
-        out.push('\n');
+        for (k, row) in rows.iter().enumerate() {
+            let _ = write!(out, "{:>4} ", max_y as usize - k);
+            for ch in row {
+                let _ = write!(out, " {ch}");
+            }
+            out.push('\n');
+        }
+        let _ = writeln!(out, "     {}", "==".repeat(width));
+    } else {
+        let _ = writeln!(out, "(no picture: the robot spans {width} × {height} cells)");
     }
-    let _ = writeln!(out, "     {}", "==".repeat((max_x - min_x + 1) as usize));
     let _ = writeln!(
         out,
         "\nmodule  cell      observation           executable    pre-screened"

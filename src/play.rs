@@ -2,15 +2,17 @@
 
 use crate::cli::PlayArgs;
 use crate::controller::AnyController;
-use crate::output::{check_writable, temp_in, write_atomic, AtomicFile};
+use crate::limits::MAX_FRAME_CELLS;
+use crate::progress::{self, Steps, LONG_RUN};
 use crate::run::RunConfig;
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use serde::Serialize;
 use srmr_draw::{animation_gif, film_strip_svg, Frame, Style};
+use srmr_lab::files::{check_distinct, commit_all, Output};
 use srmr_lattice::{stream, Action, Cell, Observer, Robot};
 use std::io::Write;
 
-pub fn run(args: &PlayArgs) -> Result<()> {
+pub fn run(args: &PlayArgs, out: &mut dyn Write) -> Result<()> {
     let chosen = AnyController::from_args(&args.controller)?;
     let RunConfig {
         mut robot,
@@ -27,22 +29,70 @@ pub fn run(args: &PlayArgs) -> Result<()> {
             );
         }
     }
-    for path in [&args.svg, &args.gif, &args.trace].into_iter().flatten() {
-        check_writable(path)?;
+    // Every step is drawn for --show and --gif, six (or --frames) for --svg.
+    let drawn = if args.show || args.gif.is_some() {
+        episode.steps + 1
+    } else if args.svg.is_some() {
+        args.frames.as_ref().map_or(6, Vec::len)
+    } else {
+        0
+    };
+    if drawn.saturating_mul(robot.len()) > MAX_FRAME_CELLS {
+        bail!(
+            "drawing {drawn} steps of {} modules keeps {} module positions; srmr's limit is {MAX_FRAME_CELLS} (give fewer --steps, or --svg with --frames)",
+            robot.len(),
+            drawn.saturating_mul(robot.len())
+        );
     }
+    let named: Vec<(&str, &std::path::Path)> = [
+        ("--trace", &args.trace),
+        ("--svg", &args.svg),
+        ("--gif", &args.gif),
+    ]
+    .into_iter()
+    .filter_map(|(flag, p)| Some((flag, p.as_deref()?)))
+    .collect();
+    check_distinct(&named)?;
+    // Every output is checked (and its temporary file made) before the run,
+    // and moved into place only when all are written.
+    let mut outputs = named
+        .iter()
+        .map(|(_, p)| Output::create(p))
+        .collect::<Result<Vec<Output>, _>>()?;
     let mut rng = stream(seed, 0);
     if permute {
         robot.shuffle_modules(&mut rng);
     }
+    let work = (episode.steps as u64).saturating_mul(robot.len() as u64);
+    let bar = progress::bar(
+        episode.steps as u64,
+        "{bar:40} {pos}/{len} steps, {elapsed} (eta {eta})",
+        work < LONG_RUN,
+    );
     let watching = args.show || args.svg.is_some() || args.gif.is_some() || args.trace.is_some();
     let result = if watching {
         let mut watch = Watch {
             frames: (args.show || args.svg.is_some() || args.gif.is_some()).then(Vec::new),
-            trace: args.trace.as_deref().map(Trace::create).transpose()?,
+            keep: (!args.show && args.gif.is_none()).then(|| {
+                args.frames
+                    .clone()
+                    .unwrap_or_else(|| evenly_spaced(episode.steps, 6))
+            }),
+            trace: args
+                .trace
+                .is_some()
+                .then(|| Trace::new(outputs.remove(0))),
         };
-        let result = episode.run(&mut robot, &mut controller, &mut rng, &mut watch);
-        if let Some(trace) = watch.trace {
-            trace.finish()?;
+        let result = episode.run(
+            &mut robot,
+            &mut controller,
+            &mut rng,
+            &mut (&mut watch, Steps(&bar)),
+        );
+        bar.finish_and_clear();
+        let mut finished = Vec::new();
+        if let Some(trace) = watch.trace.take() {
+            finished.push(trace.finish()?);
         }
         let frames = watch.frames.unwrap_or_default();
         let pick = |default: Vec<usize>| -> Vec<&Frame> {
@@ -50,30 +100,44 @@ pub fn run(args: &PlayArgs) -> Result<()> {
             frames.iter().filter(|f| steps.contains(&f.step)).collect()
         };
         if args.show {
-            print!("{}", text_frames(&pick((0..=episode.steps).collect())));
+            write!(out, "{}", text_frames(&pick((0..=episode.steps).collect())))?;
         }
-        if let Some(path) = &args.svg {
+        if args.svg.is_some() {
             let chosen: Vec<Frame> = pick(evenly_spaced(episode.steps, 6))
                 .into_iter()
                 .cloned()
                 .collect();
-            write_atomic(path, film_strip_svg(&chosen, &Style::default())?.as_bytes())?;
+            let mut svg = outputs.remove(0);
+            svg.write(film_strip_svg(&chosen, &Style::default())?.as_bytes())?;
+            finished.push(svg);
         }
-        if let Some(path) = &args.gif {
-            write_gif(path, &frames)?;
+        if args.gif.is_some() {
+            let gif = outputs.remove(0);
+            animation_gif(&frames, &Style::default(), 150, gif.temp_path())?;
+            finished.push(gif);
         }
+        commit_all(finished)?;
         result
     } else {
-        episode.run(&mut robot, &mut controller, &mut rng, &mut ())
+        let result = episode.run(&mut robot, &mut controller, &mut rng, &mut Steps(&bar));
+        bar.finish_and_clear();
+        result
     };
-    println!(
+    writeln!(
+        out,
         "reward {:.3}  ({} modules, {} steps, order {}, seed {})",
         result.reward(),
         robot.len(),
         episode.steps,
         episode.order,
         seed
-    );
+    )?;
+    if robot.outgrown() {
+        bail!(
+            "the robot grew past srmr's world ({} cells of grid): some moves failed for that, so the reward is not the model's",
+            srmr_lattice::limits::MAX_GRID_CELLS
+        );
+    }
     Ok(())
 }
 
@@ -84,18 +148,6 @@ fn evenly_spaced(steps: usize, count: usize) -> Vec<usize> {
         .collect();
     v.dedup();
     v
-}
-
-fn write_gif(path: &std::path::Path, frames: &[Frame]) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(std::path::Path::new("."));
-    let tmp = temp_in(dir, ".gif")?;
-    animation_gif(frames, &Style::default(), 150, tmp.path())?;
-    tmp.persist(path)
-        .with_context(|| format!("{}: cannot write", path.display()))?;
-    Ok(())
 }
 
 /// The frames as text, all over the same window, with the ground below.
@@ -130,17 +182,27 @@ fn text_frames(frames: &[&Frame]) -> String {
 /// Collects frames and writes the trace while the episode runs.
 struct Watch {
     frames: Option<Vec<Frame>>,
+    /// The only steps whose frames are kept (all when `None`).
+    keep: Option<Vec<usize>>,
     trace: Option<Trace>,
 }
 
-impl Observer for Watch {
-    fn start(&mut self, robot: &Robot) {
+impl Watch {
+    fn keep(&mut self, step: usize, robot: &Robot) {
         if let Some(frames) = &mut self.frames {
-            frames.push(Frame {
-                step: 0,
-                cells: robot.cells().to_vec(),
-            });
+            if self.keep.as_ref().is_none_or(|k| k.contains(&step)) {
+                frames.push(Frame {
+                    step,
+                    cells: robot.cells().to_vec(),
+                });
+            }
         }
+    }
+}
+
+impl Observer for &mut Watch {
+    fn start(&mut self, robot: &Robot) {
+        self.keep(0, robot);
         if let Some(trace) = &mut self.trace {
             let cells: Vec<[i32; 2]> = robot.cells().iter().map(|c| [c.x, c.y]).collect();
             trace.line(&serde_json::json!({ "cells": cells }));
@@ -160,12 +222,7 @@ impl Observer for Watch {
     }
 
     fn step_end(&mut self, t: usize, robot: &Robot) {
-        if let Some(frames) = &mut self.frames {
-            frames.push(Frame {
-                step: t + 1,
-                cells: robot.cells().to_vec(),
-            });
-        }
+        self.keep(t + 1, robot);
     }
 }
 
@@ -181,16 +238,13 @@ struct TurnLine {
 /// JSON Lines written to a temporary file, moved into place at the end;
 /// the first write error is kept and reported then.
 struct Trace {
-    file: AtomicFile,
+    file: Output,
     error: Option<std::io::Error>,
 }
 
 impl Trace {
-    fn create(path: &std::path::Path) -> Result<Trace> {
-        Ok(Trace {
-            file: AtomicFile::create(path)?,
-            error: None,
-        })
+    fn new(file: Output) -> Trace {
+        Trace { file, error: None }
     }
 
     fn line<T: Serialize>(&mut self, value: &T) {
@@ -205,10 +259,12 @@ impl Trace {
         }
     }
 
-    fn finish(self) -> Result<()> {
-        if let Some(e) = self.error {
-            return Err(e).context("cannot write the trace");
+    /// The written trace, to be committed with the other outputs.
+    fn finish(self) -> Result<Output> {
+        match self.error {
+            Some(e) => Err(anyhow::Error::from(e)
+                .context(format!("{}: cannot write the trace", self.file.path().display()))),
+            None => Ok(self.file),
         }
-        self.file.finish()
     }
 }

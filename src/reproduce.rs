@@ -2,17 +2,21 @@
 //! and shardable, and the report built from the trials on disk.
 
 use crate::cli::{ReportArgs, ReproduceArgs};
+use crate::limits::MAX_THREADS;
+use crate::progress;
 use anyhow::{anyhow, bail, Context, Result};
-use indicatif::{ProgressBar, ProgressStyle};
 use srmr_lab::paper::PaperResults;
-use srmr_lab::{plan, read_catalogue, report, run as run_jobs, store, Experiment, Scale};
+use srmr_lab::{
+    plan, read_catalogue, report, run as run_jobs, store, Experiment, ReportSummary, Scale,
+};
+use srmr_lattice::limits::MAX_TEXT_BYTES;
+use srmr_lattice::InputError;
+use std::io::Write;
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 fn paper_results(catalogue: &Path) -> Result<PaperResults> {
     let path = catalogue.join("paper-results.toml");
-    let text = std::fs::read_to_string(&path)
-        .with_context(|| format!("{}:1: cannot read the paper's numbers", path.display()))?;
+    let text = InputError::read(&path, MAX_TEXT_BYTES)?;
     PaperResults::parse(&text).map_err(|e| anyhow!("{}: {e}", path.display()))
 }
 
@@ -45,12 +49,19 @@ fn parse_shard(s: &str) -> Result<(usize, usize)> {
     Ok((i, n))
 }
 
-pub fn run(args: &ReproduceArgs) -> Result<()> {
+pub fn run(args: &ReproduceArgs, out: &mut dyn Write) -> Result<()> {
     let scale: Scale = args
         .scale
         .parse()
         .map_err(|e: String| anyhow!("--scale: {e}"))?;
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
+    let threads = match args.threads {
+        Some(n) if !(1..=MAX_THREADS).contains(&n) => {
+            bail!("--threads must be from 1 to {MAX_THREADS}, not {n}")
+        }
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
     let experiments = select(read_catalogue(&args.catalogue, scale)?, &args.ids)?;
     let paper = paper_results(&args.catalogue)?;
     let dir = args
@@ -69,50 +80,59 @@ pub fn run(args: &ReproduceArgs) -> Result<()> {
             .map(|(_, j)| j)
             .collect();
     }
-    let threads = args
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let bar = if args.quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(jobs.len() as u64)
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} trials of {msg}, {elapsed} (eta {eta})")
-            .expect("valid template"),
+    let bar = progress::bar(
+        jobs.len() as u64,
+        "{bar:40} {pos}/{len} trials of {msg}, {elapsed} (eta {eta})",
+        args.quiet,
     );
     bar.set_message(format!("{} experiments", experiments.len()));
     let started = std::time::Instant::now();
-    let done = AtomicUsize::new(0);
-    run_jobs(&dir, &jobs, threads, &|_| {
-        done.fetch_add(1, Ordering::Relaxed);
-        bar.inc(1);
-    })?;
+    let summary = run_jobs(&dir, &jobs, threads, &|_| bar.inc(1))?;
     bar.finish_and_clear();
-    let missing = report::write(&dir, &experiments, &paper)?;
-    println!(
-        "{} trials ({} experiments, scale {scale}) in {:.1} s on {threads} threads; report: {}",
-        done.load(Ordering::Relaxed),
+    for s in &summary.replaced {
+        writeln!(out, "ran again: {}: {}", s.path.display(), s.reason)?;
+    }
+    let written = report::write(&dir, &experiments, &paper)?;
+    writeln!(
+        out,
+        "{} trials run, {} already there ({} experiments, scale {scale}) in {:.1} s on {threads} threads; report: {}",
+        summary.ran,
+        jobs.len() - summary.ran,
         experiments.len(),
         started.elapsed().as_secs_f64(),
         dir.join("report.md").display()
-    );
-    if missing > 0 {
-        println!("{missing} trials are missing from the report (other shards?)");
+    )?;
+    say_missing(out, &written)
+}
+
+/// What the report could not use.
+fn say_missing(out: &mut dyn Write, summary: &ReportSummary) -> Result<()> {
+    if !summary.skipped.is_empty() {
+        writeln!(
+            out,
+            "{} trial files were skipped as invalid (listed in the report):",
+            summary.skipped.len()
+        )?;
+        for s in &summary.skipped {
+            writeln!(out, "  {}: {}", s.path.display(), s.reason)?;
+        }
+    }
+    if summary.missing > 0 {
+        writeln!(
+            out,
+            "{} trials are missing from the report (other shards, or skipped)",
+            summary.missing
+        )?;
     }
     Ok(())
 }
 
-pub fn report(args: &ReportArgs) -> Result<()> {
+pub fn report(args: &ReportArgs, out: &mut dyn Write) -> Result<()> {
     let path = args.dir.join("manifest.json");
-    let text = std::fs::read_to_string(&path).with_context(|| {
-        format!(
-            "{}:1: not a results directory (no manifest)",
-            path.display()
-        )
-    })?;
-    let manifest: store::Manifest =
-        serde_json::from_str(&text).map_err(|e| anyhow!("{}:{}: {e}", path.display(), e.line()))?;
+    if !path.is_file() {
+        bail!("{}:1: not a results directory (no manifest)", path.display());
+    }
+    let manifest = store::read_manifest(&path)?;
     let scale: Scale = manifest
         .scale
         .parse()
@@ -121,10 +141,7 @@ pub fn report(args: &ReportArgs) -> Result<()> {
     let all = read_catalogue(&args.catalogue, scale)?;
     let experiments: Vec<Experiment> = all.into_iter().filter(|e| ids.contains(&e.id)).collect();
     store::open(&args.dir, scale, &experiments)?;
-    let missing = report::write(&args.dir, &experiments, &paper_results(&args.catalogue)?)?;
-    println!("report: {}", args.dir.join("report.md").display());
-    if missing > 0 {
-        println!("{missing} trials are missing (see the report for which)");
-    }
-    Ok(())
+    let written = report::write(&args.dir, &experiments, &paper_results(&args.catalogue)?)?;
+    writeln!(out, "report: {}", args.dir.join("report.md").display())?;
+    say_missing(out, &written)
 }

@@ -1,34 +1,34 @@
 //! `srmr rules`: a learned policy distilled into the rules that matter.
 
 use crate::cli::RulesArgs;
-use crate::output::{check_writable, write_atomic};
 use anyhow::{bail, Result};
 use srmr_draw::{rules_svg, Style};
+use srmr_lab::files::Output;
 use srmr_lattice::Robot;
-use srmr_learn::{distill, PolicyFile, TestProtocol};
+use srmr_learn::{distill, PolicyFile, TestProtocol, MAX_RUNS};
+use std::io::Write;
 
-pub fn run(args: &RulesArgs) -> Result<()> {
+pub fn run(args: &RulesArgs, out: &mut dyn Write) -> Result<()> {
+    if args.top == 0 || !(1..=MAX_RUNS).contains(&args.runs) {
+        bail!("--top must be at least 1, and --runs from 1 to {MAX_RUNS} (srmr's limit)");
+    }
     let file = PolicyFile::read(&args.policy)?;
-    if args.top == 0 || args.runs == 0 {
-        bail!("--top and --runs must be at least 1");
-    }
-    if let Some(path) = &args.svg {
-        check_writable(path)?;
-    }
+    let svg = args.svg.as_deref().map(Output::create).transpose()?;
     let start = Robot::block(file.config.modules)?;
     let protocol = TestProtocol {
         runs: args.runs,
         ..file.config.test
     };
     let distilled = distill(&file, &start, &protocol, args.seed, args.top);
-    if let Some(path) = &args.svg {
+    if let Some(mut svg) = svg {
         let pictures = srmr_lab::report::rule_pictures(&distilled);
-        write_atomic(path, rules_svg(&pictures, &Style::default())?.as_bytes())?;
+        svg.write(rules_svg(&pictures, &Style::default())?.as_bytes())?;
+        svg.commit()?;
     }
     if args.json {
-        println!("{}", serde_json::to_string(&distilled)?);
+        writeln!(out, "{}", serde_json::to_string(&distilled)?)?;
     } else {
-        print!("{}", distilled.to_text());
+        write!(out, "{}", distilled.to_text())?;
     }
     Ok(())
 }

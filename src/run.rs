@@ -3,6 +3,7 @@
 use crate::cli::RunArgs;
 use crate::controller::Chosen;
 use anyhow::{bail, Result};
+use srmr_lattice::limits::{MAX_MODULES, MAX_STEPS};
 use srmr_lattice::{Episode, Robot, Shape};
 
 /// The validated robot and episode of `--modules/--shape`, `--steps`,
@@ -18,23 +19,37 @@ pub struct RunConfig {
 
 impl RunConfig {
     pub fn from_args(args: &RunArgs, chosen: &Chosen) -> Result<RunConfig> {
-        let learned = chosen.file.as_ref().map(|f| &f.config);
+        let learned = chosen.file.as_ref().map(|(_, f)| &f.config);
+        let steps = match args.steps {
+            Some(0) => bail!("--steps must be at least 1"),
+            Some(t) if t > MAX_STEPS => {
+                bail!("--steps {t}: at most {MAX_STEPS} (srmr's limit of steps a run)")
+            }
+            Some(t) => t,
+            // A policy file's test length, checked when it was read.
+            None => learned.map_or(50, |c| c.test.steps),
+        };
         let robot = match (&args.shape, args.modules) {
             (Some(path), _) => Shape::read(path)?.into_robot(),
             (None, Some(0)) => bail!("--modules must be at least 1"),
+            (None, Some(n)) if n > MAX_MODULES => {
+                bail!("--modules {n}: at most {MAX_MODULES} (srmr's limit of modules a robot)")
+            }
             (None, n) => Robot::block(n.or(learned.map(|c| c.modules)).unwrap_or(15))?,
         };
-        let steps = args.steps.or(learned.map(|c| c.test.steps)).unwrap_or(50);
-        if steps == 0 {
-            bail!("--steps must be at least 1");
-        }
         let order = args
             .order
             .or(learned.map(|c| c.test.order))
             .unwrap_or_default();
         let per_module = chosen.controller.policies_per_module();
-        if let Some(n) = per_module.filter(|&n| n != robot.len()) {
-            bail!("the policy file holds {n} distributed policies, one per module, but the robot has {} modules", robot.len());
+        if let (Some(n), Some((path, _))) = (per_module, &chosen.file) {
+            if n != robot.len() {
+                bail!(
+                    "{}: the policy file holds {n} distributed policies, one per module, but the robot has {} modules",
+                    path.display(),
+                    robot.len()
+                );
+            }
         }
         Ok(RunConfig {
             robot,

@@ -1,16 +1,17 @@
 //! `srmr train`: one learning trial, written as a policy file and a curve.
 
 use crate::cli::TrainArgs;
-use crate::output::{check_writable, write_atomic};
+use crate::progress;
 use anyhow::{anyhow, Result};
-use indicatif::{ProgressBar, ProgressStyle};
+use srmr_lab::files::{check_distinct, commit_all, Output};
 use srmr_lattice::Robot;
 use srmr_learn::{train, CurvePoint, PolicyFile};
 use std::fmt::Write as _;
+use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
-pub fn run(args: &TrainArgs) -> Result<()> {
+pub fn run(args: &TrainArgs, out: &mut dyn Write) -> Result<()> {
     let mut overrides = Vec::new();
     for s in &args.set {
         let (k, v) = s
@@ -35,18 +36,18 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         .curve
         .clone()
         .unwrap_or_else(|| curve_path_for(&args.out));
-    check_writable(&args.out)?;
-    check_writable(&curve_path)?;
+    check_distinct(&[("--out", &args.out), ("--curve", &curve_path)])?;
+    let (mut policy_out, mut curve_out) = (Output::create(&args.out)?, Output::create(&curve_path)?);
+    if args.check {
+        write!(out, "{}", toml::to_string(&config)?)?;
+        return Ok(());
+    }
     let start = Robot::block(config.modules)?;
 
-    let bar = if args.quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(config.total_episodes())
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{bar:40} {pos}/{len} episodes, {elapsed} (eta {eta})  {msg}")
-            .expect("valid template"),
+    let bar = progress::bar(
+        config.total_episodes(),
+        "{bar:40} {pos}/{len} episodes, {elapsed} (eta {eta})  {msg}",
+        args.quiet,
     );
     let started = Instant::now();
     let mut window = std::collections::VecDeque::with_capacity(100);
@@ -67,8 +68,9 @@ pub fn run(args: &TrainArgs) -> Result<()> {
     let secs = started.elapsed().as_secs_f64();
 
     let file = PolicyFile::new(config.clone(), args.seed, trained.policies);
-    write_atomic(&args.out, file.to_json().as_bytes())?;
-    write_atomic(&curve_path, curve_csv(&trained.curve).as_bytes())?;
+    policy_out.write(file.to_json().as_bytes())?;
+    curve_out.write(curve_csv(&trained.curve).as_bytes())?;
+    commit_all(vec![policy_out, curve_out])?;
     let last: Vec<f64> = trained
         .curve
         .iter()
@@ -76,7 +78,8 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         .take(100)
         .map(|p| p.reward)
         .collect();
-    println!(
+    writeln!(
+        out,
         "trained {} on {} modules, {} episodes in {:.1} s (seed {}); mean reward of the last {} episodes {:.2}",
         serde_json::to_value(config.learner)?.as_str().unwrap_or("?"),
         config.modules,
@@ -85,8 +88,8 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         args.seed,
         last.len(),
         last.iter().sum::<f64>() / last.len() as f64
-    );
-    println!("wrote {} and {}", args.out.display(), curve_path.display());
+    )?;
+    writeln!(out, "wrote {} and {}", args.out.display(), curve_path.display())?;
     Ok(())
 }
 

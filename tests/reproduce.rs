@@ -227,3 +227,91 @@ fn a_directory_from_another_scale_or_definition_is_refused() {
         .code(2)
         .stderr(predicate::str::contains("unknown experiment"));
 }
+
+/// Sends SIGINT, as Ctrl-C does.
+fn interrupt(child: &std::process::Child) {
+    let ok = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(ok.success());
+}
+
+/// Files a write cut short could leave behind.
+fn temporary_files(dir: &Path) -> Vec<PathBuf> {
+    let mut found = Vec::new();
+    for entry in walk(dir) {
+        let name = entry.file_name().unwrap().to_string_lossy().into_owned();
+        if name.starts_with(".tmp") || name.contains(".part.") {
+            found.push(entry);
+        }
+    }
+    found
+}
+
+fn walk(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).into_iter().flatten().flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            out.extend(walk(&p));
+        } else {
+            out.push(p);
+        }
+    }
+    out
+}
+
+#[test]
+fn ctrl_c_stops_a_sweep_cleanly_and_it_resumes() {
+    let full = tempfile::tempdir().unwrap();
+    assert!(reproduce(full.path(), &["fig6", "table2", "--threads", "1"])
+        .status
+        .success());
+    let stopped = tempfile::tempdir().unwrap();
+    let child = std::process::Command::new(assert_cmd::cargo::cargo_bin("srmr"))
+        .args(["reproduce", "fig6", "table2", "--scale", "tiny", "--quiet", "--threads", "2"])
+        .args(["--catalogue", catalogue().to_str().unwrap()])
+        .args(["--out", stopped.path().to_str().unwrap()])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let trials = stopped.path().join("trials");
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    while walk(&trials).len() < 3 && std::time::Instant::now() < deadline {
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    interrupt(&child);
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(130), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("interrupted"));
+    assert_eq!(temporary_files(stopped.path()), Vec::<PathBuf>::new());
+    // Every file left is whole, and the sweep resumes to the same results.
+    for p in walk(&trials) {
+        serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(&p).unwrap()).unwrap();
+    }
+    assert!(reproduce(stopped.path(), &["fig6", "table2"]).status.success());
+    assert_eq!(results(full.path()), results(stopped.path()));
+}
+
+#[test]
+fn ctrl_c_stops_training_and_keeps_earlier_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("policy.json");
+    std::fs::write(&out, "earlier\n").unwrap();
+    let child = std::process::Command::new(assert_cmd::cargo::cargo_bin("srmr"))
+        .args(["train", "--quiet", "--episodes", "10000000", "--out", out.to_str().unwrap()])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Until the run has made its temporary outputs, and so has started work.
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
+    while temporary_files(dir.path()).len() < 2 && std::time::Instant::now() < deadline {
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    interrupt(&child);
+    let ran = child.wait_with_output().unwrap();
+    assert_eq!(ran.status.code(), Some(130));
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), "earlier\n");
+    assert_eq!(walk(dir.path()), vec![out]);
+}

@@ -31,10 +31,14 @@
 //! tested, not trained.
 
 use serde::{Deserialize, Serialize};
+use srmr_lattice::limits::{MAX_MODULES, MAX_STEPS};
 use srmr_lattice::{InputError, TurnOrder};
-use srmr_learn::LearnConfig;
+use srmr_learn::{LearnConfig, MAX_RUNS};
 use std::path::Path;
 use toml::{Table, Value};
+
+/// Trials of one condition (10,000): each is a file in the results directory.
+pub const MAX_TRIALS: u64 = 10_000;
 
 /// How large the sweep is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -194,7 +198,8 @@ pub enum Claim {
 }
 
 /// What a condition runs.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum Subject {
     /// A learning trial with this config.
     Learn(LearnConfig),
@@ -232,7 +237,7 @@ pub struct Experiment {
 impl Experiment {
     /// Reads and checks an experiment file at `scale`.
     pub fn read(path: &Path, scale: Scale) -> Result<Experiment, InputError> {
-        let text = InputError::read(path)?;
+        let text = InputError::read(path, srmr_lattice::limits::MAX_TEXT_BYTES)?;
         Experiment::parse(&text, &path.display().to_string(), scale)
     }
 
@@ -251,6 +256,17 @@ impl Experiment {
             ));
         }
         let mut tests = raw.tests.clone();
+        for t in &tests {
+            if t.steps > MAX_STEPS || !(1..=MAX_RUNS).contains(&t.runs) {
+                return Err(at(
+                    "[[tests]]",
+                    format!(
+                        "test `{}`: `steps` must be at most {MAX_STEPS} (0: the learning episode length) and `runs` from 1 to {MAX_RUNS}",
+                        t.name
+                    ),
+                ));
+            }
+        }
         if tests.is_empty() {
             tests.push(Test {
                 name: "T = 50".into(),
@@ -281,11 +297,11 @@ impl Experiment {
                 None => Vec::new(),
             };
             let mut trials = match table.remove("trials") {
-                Some(Value::Integer(n)) if n >= 1 => n as u64,
+                Some(Value::Integer(n)) if (1..=MAX_TRIALS as i64).contains(&n) => n as u64,
                 Some(_) => {
                     return Err(at(
                         "trials",
-                        format!("condition `{name}`: `trials` must be a whole number >= 1"),
+                        format!("condition `{name}`: `trials` must be a whole number from 1 to {MAX_TRIALS}"),
                     ))
                 }
                 None => 10,
@@ -295,8 +311,14 @@ impl Experiment {
                     .remove("modules")
                     .or_else(|| raw.base.get("modules").cloned())
                 {
-                    Some(Value::Integer(n)) if n >= 1 => n as usize,
-                    _ => 15,
+                    Some(Value::Integer(n)) if (1..=MAX_MODULES as i64).contains(&n) => n as usize,
+                    None => 15,
+                    Some(_) => {
+                        return Err(at(
+                            "modules",
+                            format!("condition `{name}`: `modules` must be a whole number from 1 to {MAX_MODULES}"),
+                        ))
+                    }
                 };
                 if !table.is_empty() {
                     let keys: Vec<&String> = table.keys().collect();

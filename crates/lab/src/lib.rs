@@ -9,9 +9,13 @@
 //! - [`store::open`] refuses a results directory made by another version,
 //!   scale or experiment definition.
 //! - [`report::write`] builds `report.md` and its figures from whatever
-//!   trials are present.
+//!   trials are present, skipping (and naming) trial files that are not
+//!   their trial.
+//! - [`files`]: outputs written atomically, all at once, and abandoned
+//!   cleanly on Ctrl-C.
 
 pub mod catalogue;
+pub mod files;
 pub mod paper;
 pub mod report;
 pub mod store;
@@ -19,4 +23,6 @@ pub mod sweep;
 
 pub use catalogue::{read_catalogue, Condition, Experiment, Scale, Subject, Test, View};
 pub use store::{Manifest, TrialRecord};
-pub use sweep::{plan, run, Job};
+pub use report::ReportSummary;
+pub use store::TrialProblem;
+pub use sweep::{plan, run, Job, RunSummary, Skipped};

@@ -2,9 +2,10 @@
 //! built from whatever trials are in the results directory.
 
 use crate::catalogue::{Claim, Condition, Experiment, Subject, Test, View};
+use crate::files::Output;
 use crate::paper::{PaperResults, Reported};
-use crate::store::{read_trial, trial_path, write_atomic, StoreError, TrialRecord};
-use crate::sweep::{subject_key, CURVE_BLOCK};
+use crate::store::{trial_path, write_atomic, StoreError, TrialProblem, TrialRecord};
+use crate::sweep::{load as load_trial, subject_key, Job, Skipped, CURVE_BLOCK};
 use srmr_draw::{
     film_strip_png, film_strip_svg, learning_curves_png, learning_curves_svg, rules_png, rules_svg,
     CurveFigure, DrawError, Frame, Recorder, RulePicture, Series, Style,
@@ -22,6 +23,18 @@ struct Loaded<'a> {
     condition: &'a Condition,
     records: Vec<TrialRecord>,
     missing: Vec<u64>,
+    /// Trial files that are there but do not count (see [`Job::check`]).
+    skipped: Vec<Skipped>,
+}
+
+/// What the report could not use.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct ReportSummary {
+    /// Trials not there (not yet run, or on another shard).
+    pub missing: usize,
+    /// Trial files there but unreadable or not their trial, with the
+    /// reason; counted as missing.
+    pub skipped: Vec<Skipped>,
 }
 
 impl Loaded<'_> {
@@ -80,20 +93,26 @@ struct Check {
     pass: bool,
 }
 
-/// Writes `dir/report.md` and its figures; returns the missing trial count.
+/// Writes `dir/report.md` and its figures; returns what it could not use.
 pub fn write(
     dir: &Path,
     experiments: &[Experiment],
     paper: &PaperResults,
-) -> Result<usize, StoreError> {
+) -> Result<ReportSummary, StoreError> {
     let mut body = String::new();
     let mut headline =
         String::from("| experiment | paper | verdict | checks |\n|---|---|---|---|\n");
     let mut missing_total = 0;
+    let mut skipped: Vec<Skipped> = Vec::new();
     for e in experiments {
-        let loaded: Vec<Loaded> = e.conditions.iter().map(|c| load(dir, c)).collect();
+        let loaded: Vec<Loaded> = e.conditions.iter().map(|c| load(dir, e, c)).collect();
         let missing: usize = loaded.iter().map(|l| l.missing.len()).sum();
         missing_total += missing;
+        for s in loaded.iter().flat_map(|l| &l.skipped) {
+            if !skipped.contains(s) {
+                skipped.push(s.clone());
+            }
+        }
         let (section, checks) = experiment_section(dir, e, &loaded, paper)?;
         let (verdict, why) = verdict(&checks, missing);
         let passed = checks.iter().filter(|c| c.pass).count();
@@ -131,30 +150,64 @@ pub fn write(
         let _ = writeln!(out, "srmr {}, scale `{}`. Ours: mean ± standard error over trials, with a 95% bootstrap confidence interval; the paper's numbers beside them.\n", m.srmr_version, m.scale);
     }
     if missing_total > 0 {
-        let _ = writeln!(out, "**{missing_total} trials are missing** (not yet run, or run on another shard); the numbers below use the trials present.\n");
+        let _ = writeln!(out, "**{missing_total} trials are missing** (not yet run, run on another shard, or skipped as invalid); the numbers below use the trials present.\n");
+    }
+    skipped.sort_by(|a, b| a.path.cmp(&b.path));
+    if !skipped.is_empty() {
+        let _ = writeln!(
+            out,
+            "**{} trial files were skipped** (there, but not the trial they should be; `srmr reproduce` runs them again):\n",
+            skipped.len()
+        );
+        for s in &skipped {
+            let name = s.path.strip_prefix(dir).unwrap_or(&s.path);
+            let _ = writeln!(out, "- `{}`: {}", name.display(), s.reason);
+        }
+        out.push('\n');
     }
     out += &headline;
     out.push('\n');
     out += &body;
     write_atomic(&dir.join("report.md"), out.as_bytes())?;
-    Ok(missing_total)
+    Ok(ReportSummary {
+        missing: missing_total,
+        skipped,
+    })
 }
 
-fn load<'a>(dir: &Path, condition: &'a Condition) -> Loaded<'a> {
+fn load<'a>(dir: &Path, e: &Experiment, condition: &'a Condition) -> Loaded<'a> {
     let key = subject_key(&condition.subject);
-    let mut records = Vec::new();
-    let mut missing = Vec::new();
-    for t in 0..condition.trials {
-        match read_trial(&trial_path(dir, &key, t)) {
-            Some(r) => records.push(r),
-            None => missing.push(t),
+    let mut loaded = Loaded {
+        condition,
+        records: Vec::new(),
+        missing: Vec::new(),
+        skipped: Vec::new(),
+    };
+    for trial in 0..condition.trials {
+        let job = Job {
+            key: key.clone(),
+            trial,
+            subject: condition.subject.clone(),
+            tests: e
+                .tests
+                .iter()
+                .map(|t| t.for_subject(&condition.subject))
+                .collect(),
+            keep_policy: e.keep_policies,
+        };
+        match load_trial(dir, &job) {
+            Ok(r) => loaded.records.push(r),
+            Err(TrialProblem::Missing) => loaded.missing.push(trial),
+            Err(TrialProblem::Invalid(reason)) => {
+                loaded.missing.push(trial);
+                loaded.skipped.push(Skipped {
+                    path: trial_path(dir, &key, trial),
+                    reason,
+                });
+            }
         }
     }
-    Loaded {
-        condition,
-        records,
-        missing,
-    }
+    loaded
 }
 
 fn slug(s: &str) -> String {
@@ -386,7 +439,10 @@ fn figure(
     let Ok(svg) = svg else { return Ok(None) };
     let name = format!("{stem}.svg");
     write_atomic(&dir.join(&name), svg.as_bytes())?;
-    let _ = png(&dir.join(format!("{stem}.png")));
+    let out = Output::create(&dir.join(format!("{stem}.png")))?;
+    if png(out.temp_path()).is_ok() {
+        out.commit()?;
+    }
     Ok(Some(name))
 }
 

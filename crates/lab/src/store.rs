@@ -2,13 +2,16 @@
 //! each written atomically (temporary file, then rename) so that a killed
 //! sweep leaves only whole files behind.
 
-use crate::catalogue::{Experiment, Scale};
+use crate::catalogue::{Experiment, Scale, Subject};
 use serde::{Deserialize, Serialize};
-use srmr_learn::{PolicyFile, TestRun};
+use srmr_lattice::limits::{MAX_JSON_BYTES, MAX_TEXT_BYTES};
+use srmr_lattice::InputError;
+use srmr_learn::{PolicyFile, TestRun, MAX_EPISODES};
 use std::collections::BTreeMap;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
+
+pub use crate::files::write_atomic;
 
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
@@ -18,6 +21,8 @@ pub enum StoreError {
     Io(PathBuf, std::io::Error),
     #[error("{0}: {1}")]
     Refused(PathBuf, String),
+    #[error("{0}")]
+    Input(#[from] InputError),
 }
 
 /// What a results directory was made by.
@@ -31,16 +36,20 @@ pub struct Manifest {
 
 /// One finished trial (or one controller test).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TrialRecord {
     pub srmr_version: String,
     pub key: String,
     pub trial: u64,
     pub seed: u64,
     /// What was run: the resolved learning config or the controller.
-    pub subject: serde_json::Value,
+    /// Written with its keys in alphabetical order.
+    #[serde(serialize_with = "sorted_keys")]
+    pub subject: Subject,
     /// Episodes per value of `curve`.
     pub curve_block: usize,
     /// Mean learning reward of each block of `curve_block` episodes.
+    #[serde(deserialize_with = "bounded_curve")]
     pub curve: Vec<f64>,
     /// Test runs per test protocol key.
     pub tests: BTreeMap<String, Vec<TestRun>>,
@@ -49,33 +58,39 @@ pub struct TrialRecord {
     pub wall_seconds: f64,
 }
 
+fn sorted_keys<S: serde::Serializer>(subject: &Subject, s: S) -> Result<S::Ok, S::Error> {
+    serde_json::to_value(subject)
+        .map_err(serde::ser::Error::custom)?
+        .serialize(s)
+}
+
+fn bounded_curve<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    srmr_lattice::limits::bounded_list(d, MAX_EPISODES as usize, "curve values")
+}
+
 pub fn trial_path(dir: &Path, key: &str, trial: u64) -> PathBuf {
     dir.join("trials").join(format!("{key}-{trial:03}.json"))
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same folder.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), StoreError> {
-    let io = |e| StoreError::Io(path.to_path_buf(), e);
-    let dir = path.parent().unwrap_or(Path::new("."));
-    std::fs::create_dir_all(dir).map_err(io)?;
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(".tmp-");
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        builder.permissions(std::fs::Permissions::from_mode(0o644));
-    }
-    let mut tmp = builder.tempfile_in(dir).map_err(io)?;
-    tmp.write_all(bytes).map_err(io)?;
-    tmp.as_file().sync_all().map_err(io)?;
-    tmp.persist(path).map_err(|e| io(e.error))?;
-    Ok(())
+/// Why a trial file does not count.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum TrialProblem {
+    /// Not there (not yet run, or run on another shard).
+    Missing,
+    /// There, but unreadable or not the trial it should be; it is run again.
+    Invalid(String),
 }
 
-/// A finished trial, if its file is there and whole.
-pub fn read_trial(path: &Path) -> Option<TrialRecord> {
-    let text = std::fs::read_to_string(path).ok()?;
-    serde_json::from_str(&text).ok()
+/// A trial file as it was written, or why it cannot be read.
+pub fn read_trial(path: &Path) -> Result<TrialRecord, TrialProblem> {
+    if !path.exists() {
+        return Err(TrialProblem::Missing);
+    }
+    let text =
+        InputError::read(path, MAX_JSON_BYTES).map_err(|e| TrialProblem::Invalid(e.problem))?;
+    serde_json::from_str(&text).map_err(|e| {
+        TrialProblem::Invalid(format!("line {}: not a trial file: {e}", e.line()))
+    })
 }
 
 /// Digest of an experiment's checked definition at a scale.
@@ -95,15 +110,26 @@ pub fn fnv1a(bytes: &[u8]) -> u64 {
     })
 }
 
+/// Reads a results directory's manifest.
+pub fn read_manifest(path: &Path) -> Result<Manifest, StoreError> {
+    let text = InputError::read(path, MAX_TEXT_BYTES)?;
+    let manifest: Manifest = serde_json::from_str(&text).map_err(|e| {
+        InputError::new(
+            path.display().to_string(),
+            e.line(),
+            format!("not an srmr manifest: {e}"),
+        )
+    })?;
+    Ok(manifest)
+}
+
 /// Opens (or starts) a results directory for these experiments, refusing
 /// one made by another version, scale, or definition of an experiment.
 pub fn open(dir: &Path, scale: Scale, experiments: &[Experiment]) -> Result<Manifest, StoreError> {
     let path = dir.join("manifest.json");
-    let mut manifest = match std::fs::read_to_string(&path) {
-        Ok(text) => {
-            let m: Manifest = serde_json::from_str(&text).map_err(|e| {
-                StoreError::Refused(path.clone(), format!("not an srmr manifest: {e}"))
-            })?;
+    let mut manifest = match path.exists() {
+        true => {
+            let m = read_manifest(&path)?;
             if m.srmr_version != VERSION {
                 return Err(StoreError::Refused(
                     dir.to_path_buf(),
@@ -121,12 +147,11 @@ pub fn open(dir: &Path, scale: Scale, experiments: &[Experiment]) -> Result<Mani
             }
             m
         }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Manifest {
+        false => Manifest {
             srmr_version: VERSION.into(),
             scale: scale.to_string(),
             experiments: BTreeMap::new(),
         },
-        Err(e) => return Err(StoreError::Io(path, e)),
     };
     let mut changed = false;
     for e in experiments {

@@ -6,7 +6,9 @@
 //! depend on which experiments are run, in what order, or on how many threads.
 
 use crate::catalogue::{Experiment, Subject, Test};
-use crate::store::{fnv1a, read_trial, trial_path, write_atomic, StoreError, TrialRecord, VERSION};
+use crate::store::{
+    fnv1a, read_trial, trial_path, write_atomic, StoreError, TrialProblem, TrialRecord, VERSION,
+};
 use rayon::prelude::*;
 use srmr_control::{builtin, Uniform};
 use srmr_lattice::Robot;
@@ -40,14 +42,78 @@ impl Job {
         match &self.subject {
             Subject::Learn(c) => {
                 let stages: u64 = c.stage_sizes().iter().map(|&n| n as u64).sum();
-                let steps =
-                    (stages * c.stage_episodes + c.modules as u64 * c.episodes) * c.steps as u64;
+                let steps = stages
+                    .saturating_mul(c.stage_episodes)
+                    .saturating_add((c.modules as u64).saturating_mul(c.episodes))
+                    .saturating_mul(c.steps as u64);
                 match c.mode {
-                    Mode::Distributed => steps * 3 / 2,
+                    Mode::Distributed => steps.saturating_mul(3) / 2,
                     Mode::Centralized => steps,
                 }
             }
             Subject::Controller { .. } => 0,
+        }
+    }
+
+    /// Whether `record` is this job's trial, whole: the same key, index,
+    /// seed, subject and version, a result for every test with its number
+    /// of runs, the learning curve of every episode, and the policy when it
+    /// is to be kept (a valid policy file of this very trial).
+    pub fn check(&self, record: &TrialRecord) -> Result<(), String> {
+        let differs = |what: &str| Err(format!("its {what} is not this trial's"));
+        if record.srmr_version != VERSION {
+            return Err(format!(
+                "made by srmr {}, this is {VERSION}",
+                record.srmr_version
+            ));
+        }
+        if record.key != self.key {
+            return differs("key");
+        }
+        if record.trial != self.trial {
+            return differs("trial index");
+        }
+        if record.seed != self.seed() {
+            return differs("seed");
+        }
+        if record.subject != self.subject {
+            return differs("subject (config or controller)");
+        }
+        for t in &self.tests {
+            match record.tests.get(&t.key()) {
+                None => return Err(format!("no results for the test `{}`", t.key())),
+                Some(runs) if runs.len() as u64 != t.runs => {
+                    return Err(format!(
+                        "{} runs for the test `{}`, not {}",
+                        runs.len(),
+                        t.key(),
+                        t.runs
+                    ))
+                }
+                Some(_) => {}
+            }
+        }
+        let blocks = match &self.subject {
+            Subject::Learn(c) => c.total_episodes().div_ceil(CURVE_BLOCK as u64) as usize,
+            Subject::Controller { .. } => 0,
+        };
+        if record.curve_block != CURVE_BLOCK || record.curve.len() != blocks {
+            return Err(format!(
+                "a learning curve of {} blocks of {} episodes, not {blocks} of {CURVE_BLOCK}",
+                record.curve.len(),
+                record.curve_block
+            ));
+        }
+        match (&record.policy, &self.subject) {
+            (None, _) if self.keep_policy => Err("no policy, and one is kept".into()),
+            (None, _) => Ok(()),
+            (Some(_), Subject::Controller { .. }) => Err("a policy for a controller".into()),
+            (Some(p), Subject::Learn(config)) => {
+                if p.config != *config || p.seed != record.seed {
+                    return differs("policy's config or seed");
+                }
+                p.check().map_err(|e| format!("policy: {e}"))
+            }
         }
     }
 }
@@ -104,7 +170,7 @@ pub fn run_job(job: &Job) -> TrialRecord {
     let test_seed = |t: &Test| fnv1a(format!("{seed}/{}", t.key()).as_bytes());
     let (curve, policy) = match &job.subject {
         Subject::Learn(config) => {
-            let start = Robot::block(config.modules).expect("checked config");
+            let start = Robot::block(config.modules).expect("a checked config");
             let trained = train(config, &start, seed, |_| {});
             for t in &job.tests {
                 tests.insert(
@@ -156,7 +222,7 @@ pub fn run_job(job: &Job) -> TrialRecord {
         key: job.key.clone(),
         trial: job.trial,
         seed,
-        subject: serde_json::to_value(&job.subject).expect("serializes"),
+        subject: job.subject.clone(),
         curve_block: CURVE_BLOCK,
         curve,
         tests,
@@ -171,43 +237,76 @@ fn round(v: f64) -> f64 {
     (v * 1e4).round() / 1e4
 }
 
-/// Whether a job's file is there, whole, and has every test it needs.
-pub fn is_done(dir: &Path, job: &Job) -> bool {
-    read_trial(&trial_path(dir, &job.key, job.trial)).is_some_and(|r| {
-        job.tests.iter().all(|t| r.tests.contains_key(&t.key()))
-            && (!job.keep_policy || r.policy.is_some())
-    })
+/// A job's trial from its file, if the file is there and is that trial,
+/// whole (see [`Job::check`]).
+pub fn load(dir: &Path, job: &Job) -> Result<TrialRecord, TrialProblem> {
+    let record = read_trial(&trial_path(dir, &job.key, job.trial))?;
+    job.check(&record).map_err(TrialProblem::Invalid)?;
+    Ok(record)
+}
+
+/// A trial file that was there but did not count, and why.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Skipped {
+    pub path: std::path::PathBuf,
+    pub reason: String,
+}
+
+/// What [`run`] did.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct RunSummary {
+    /// Trials run now.
+    pub ran: usize,
+    /// Trial files that were there but invalid, run again (and replaced).
+    pub replaced: Vec<Skipped>,
 }
 
 /// Runs the jobs not yet done on `threads` threads, writing each trial's
 /// file as soon as it ends; `on_done` is called after each (from any thread).
+/// A trial file that is there but invalid is run again and replaced.
 pub fn run(
     dir: &Path,
     jobs: &[Job],
     threads: usize,
     on_done: &(dyn Fn(&Job) + Sync),
-) -> Result<(), StoreError> {
+) -> Result<RunSummary, StoreError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads.max(1))
         .build()
-        .expect("a thread pool");
+        .map_err(|e| {
+            StoreError::Io(
+                dir.to_path_buf(),
+                std::io::Error::other(format!("cannot start {threads} threads: {e}")),
+            )
+        })?;
     // Longest first, each thread taking the next job as it comes free: the
     // run does not end with one thread on a long trial and the other idle.
     // (Which thread runs a job does not change its result.)
     let mut queue: Vec<&Job> = jobs.iter().collect();
     queue.sort_by_key(|job| std::cmp::Reverse(job.cost()));
     let next = AtomicUsize::new(0);
+    let summary = std::sync::Mutex::new(RunSummary::default());
     pool.install(|| {
         (0..threads.max(1)).into_par_iter().try_for_each(|_| {
             while let Some(&job) = queue.get(next.fetch_add(1, Ordering::Relaxed)) {
-                if !is_done(dir, job) {
+                let problem = load(dir, job).err();
+                if let Some(problem) = problem {
+                    let path = trial_path(dir, &job.key, job.trial);
                     let record = run_job(job);
                     let json = serde_json::to_string(&record).expect("serializes") + "\n";
-                    write_atomic(&trial_path(dir, &job.key, job.trial), json.as_bytes())?;
+                    write_atomic(&path, json.as_bytes())?;
+                    let mut summary = summary.lock().unwrap_or_else(|p| p.into_inner());
+                    summary.ran += 1;
+                    if let TrialProblem::Invalid(reason) = problem {
+                        summary.replaced.push(Skipped { path, reason });
+                    }
                 }
                 on_done(job);
             }
-            Ok(())
+            Ok::<(), StoreError>(())
         })
-    })
+    })?;
+    let mut summary = summary.into_inner().unwrap_or_else(|p| p.into_inner());
+    summary.replaced.sort_by(|a, b| a.path.cmp(&b.path));
+    Ok(summary)
 }

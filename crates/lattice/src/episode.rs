@@ -138,6 +138,22 @@ pub trait Observer {
 
 impl Observer for () {}
 
+/// Two observers watching one episode, the first told first.
+impl<A: Observer, B: Observer> Observer for (A, B) {
+    fn start(&mut self, robot: &Robot) {
+        self.0.start(robot);
+        self.1.start(robot);
+    }
+    fn turn(&mut self, t: usize, module: usize, action: Action, from: Cell, to: Cell) {
+        self.0.turn(t, module, action, from, to);
+        self.1.turn(t, module, action, from, to);
+    }
+    fn step_end(&mut self, t: usize, robot: &Robot) {
+        self.0.step_end(t, robot);
+        self.1.step_end(t, robot);
+    }
+}
+
 /// What an episode did: each module's East displacement `R_i = x_i(T) - x_i(0)`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EpisodeResult {

@@ -1,19 +1,31 @@
 //! A dense occupancy grid around the robot, with ground rows below `y = 0`.
 //!
-//! The grid keeps [`MARGIN`] free cells between every module and its edge, so
-//! that neighbourhood reads (up to two cells away) never need bounds checks.
-//! When a module comes closer, the grid is rebuilt around the robot.
+//! The grid covers the robot's bounding box, a free margin of [`MARGIN`]
+//! cells on every side (so that neighbourhood reads, up to two cells away,
+//! never need bounds checks) and room to move beyond it. When a module
+//! comes closer than the margin to an edge, the grid is rebuilt around the
+//! robot. Memory is the bounding box plus the room: O(modules + extent) for
+//! every compact robot, and at most [`MAX_GRID_CELLS`] bytes.
 
 use crate::action::Cell;
+use crate::limits::MAX_GRID_CELLS;
 
 pub(crate) const EMPTY: u8 = 0;
 pub(crate) const MODULE: u8 = 1;
 pub(crate) const GROUND: u8 = 2;
+/// Marks a module that a connectivity search has reached; cleared when the
+/// search ends.
+pub(crate) const SEEN: u8 = 4;
 
 /// Rows of ground stored below `y = 0`.
 const GROUND_ROWS: i32 = 3;
 /// Free cells kept between any module and the grid's East, West and North edges.
 const MARGIN: i32 = 3;
+/// Room to move beyond the margin, in cells, for robots of more than this
+/// many modules (smaller robots of `n` modules get `16 + n` columns on each
+/// side and every row they could reach, so they rarely need a rebuild). A
+/// robot whose grid would be too large with this room gets less.
+const ROOM: i32 = 256;
 
 #[derive(Clone, Debug)]
 pub(crate) struct Grid {
@@ -23,19 +35,42 @@ pub(crate) struct Grid {
     pub(crate) cells: Vec<u8>,
 }
 
+/// A robot's bounding box needs more than [`MAX_GRID_CELLS`] cells.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct TooLarge {
+    pub cells: u64,
+}
+
 impl Grid {
-    /// A grid holding `modules`, with room to move East and West.
-    /// A valid robot of `n` modules never rises above `y = n - 1`.
-    pub(crate) fn covering(modules: &[Cell]) -> Grid {
-        let n = modules.len() as i32;
+    /// A grid holding `modules` (at least one), with room to move East,
+    /// West and North; an error, before anything is allocated, when even
+    /// the margins alone would pass [`MAX_GRID_CELLS`].
+    pub(crate) fn covering(modules: &[Cell]) -> Result<Grid, TooLarge> {
+        let n = modules.len().min(i32::MAX as usize) as i32;
         let min_x = modules.iter().map(|c| c.x).min().unwrap_or(0);
         let max_x = modules.iter().map(|c| c.x).max().unwrap_or(0);
-        let max_y = modules.iter().map(|c| c.y).max().unwrap_or(0).max(n - 1);
-        let pad = MARGIN + 16 + n;
-        let x0 = min_x - pad;
-        let width = max_x - min_x + 1 + 2 * pad;
-        let height = GROUND_ROWS + max_y + 1 + MARGIN;
-        let mut cells = vec![EMPTY; (width * height) as usize];
+        let max_y = modules.iter().map(|c| c.y).max().unwrap_or(0);
+        // A valid robot of `n` modules never rises above `y = n - 1`.
+        let size = |room: i32| {
+            let pad = i64::from(MARGIN + 16 + n.min(room));
+            let top = i64::from(max_y).max(i64::from(n - 1).min(i64::from(max_y) + i64::from(room)));
+            let width = i64::from(max_x) - i64::from(min_x) + 1 + 2 * pad;
+            let height = i64::from(GROUND_ROWS) + top + 1 + i64::from(MARGIN);
+            (pad, width, height)
+        };
+        let fits = |(_, w, h): (i64, i64, i64)| w * h <= MAX_GRID_CELLS as i64;
+        let (pad, width, height) = [ROOM, 64, 16, -16]
+            .into_iter()
+            .map(size)
+            .find(|&s| fits(s))
+            .ok_or_else(|| {
+                let (_, w, h) = size(-16);
+                TooLarge {
+                    cells: (w * h) as u64,
+                }
+            })?;
+        let (x0, width, height) = (min_x - pad as i32, width as i32, height as i32);
+        let mut cells = vec![EMPTY; width as usize * height as usize];
         cells[..(width * GROUND_ROWS) as usize].fill(GROUND);
         let mut grid = Grid {
             x0,
@@ -47,18 +82,19 @@ impl Grid {
             let i = grid.index(c);
             grid.cells[i] = MODULE;
         }
-        grid
+        Ok(grid)
     }
 
     #[inline]
     pub(crate) fn index(&self, c: Cell) -> usize {
         debug_assert!(self.contains(c), "{c} outside the grid");
+        // No overflow: the grid has at most 2^28 cells.
         ((c.y + GROUND_ROWS) * self.width + (c.x - self.x0)) as usize
     }
 
     fn contains(&self, c: Cell) -> bool {
         c.x >= self.x0
-            && c.x < self.x0 + self.width
+            && c.x - self.x0 < self.width
             && c.y >= -GROUND_ROWS
             && c.y < self.height - GROUND_ROWS
     }
@@ -66,7 +102,7 @@ impl Grid {
     /// Whether `c` is a module, for any cell (outside the grid is empty,
     /// below `y = 0` is ground).
     pub(crate) fn occupied(&self, c: Cell) -> bool {
-        self.contains(c) && self.cells[self.index(c)] == MODULE
+        self.contains(c) && self.cells[self.index(c)] & MODULE != 0
     }
 
     /// Whether a module at `c` still has the full margin around it.

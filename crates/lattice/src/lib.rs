@@ -9,6 +9,7 @@
 //! - [`Controller`], [`Episode`], [`TurnOrder`], [`Observer`]: running `T`
 //!   time steps and measuring the reward.
 //! - [`Shape`]: robots read from text files.
+//! - [`limits`]: the sizes srmr accepts, checked before anything is built.
 //!
 //! Every random choice takes an explicit `rng`; [`SimRng`] is the portable
 //! generator the project uses.
@@ -36,6 +37,7 @@ mod action;
 mod episode;
 mod grid;
 mod input;
+pub mod limits;
 mod neighbourhood;
 mod observe;
 mod robot;

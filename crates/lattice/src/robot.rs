@@ -2,13 +2,14 @@
 //! sections 1 and 3).
 
 use crate::action::{Action, ActionSet, Cell};
-use crate::grid::{Grid, EMPTY, MODULE};
+use crate::grid::{Grid, EMPTY, MODULE, SEEN};
+use crate::limits::{MAX_GRID_CELLS, MAX_MODULES};
 use crate::neighbourhood::{Neighbourhood, MOVES, RING_LINKS_FACES};
 use crate::observe::{ExtendedObservation, Observation, Support};
 use std::collections::{HashSet, VecDeque};
 use thiserror::Error;
 
-/// Why a set of cells is not a valid robot.
+/// Why a set of cells is not a valid robot, or not one srmr can hold.
 #[derive(Clone, Debug, PartialEq, Eq, Error)]
 pub enum InvalidRobot {
     #[error("the robot has no modules")]
@@ -21,6 +22,10 @@ pub enum InvalidRobot {
     Disconnected(Cell, Cell),
     #[error("no module stands on the ground row y = 0")]
     Floating,
+    #[error("{0} modules; srmr holds at most {MAX_MODULES}")]
+    TooMany(usize),
+    #[error("the robot's bounding box with its margins needs {0} cells; srmr's grid holds at most {MAX_GRID_CELLS} (2^28)")]
+    TooLarge(u64),
 }
 
 /// A valid robot: modules on distinct cells, 4-connected, one on `y = 0`.
@@ -43,30 +48,33 @@ pub struct Robot {
     grid: Grid,
     on_ground: usize,
     search: Search,
+    outgrown: bool,
 }
 
-/// Scratch space for the connectivity search that the local test cannot settle.
+/// Scratch space for the connectivity search that the local test cannot
+/// settle: the modules reached, in the order they are visited.
 #[derive(Clone, Debug, Default)]
 struct Search {
-    stamp: Vec<u32>,
-    epoch: u32,
-    stack: Vec<usize>,
+    queue: Vec<usize>,
 }
 
 impl Robot {
     /// A robot from module cells (module `i` at `cells[i]`), checked for validity.
+    /// At most [`MAX_MODULES`] modules, in a bounding box whose grid fits
+    /// [`MAX_GRID_CELLS`].
     pub fn new(cells: Vec<Cell>) -> Result<Robot, InvalidRobot> {
+        if cells.len() > MAX_MODULES {
+            return Err(InvalidRobot::TooMany(cells.len()));
+        }
         validate(&cells)?;
-        let grid = Grid::covering(&cells);
+        let grid = Grid::covering(&cells).map_err(|e| InvalidRobot::TooLarge(e.cells))?;
         let on_ground = cells.iter().filter(|c| c.y == 0).count();
         Ok(Robot {
-            search: Search {
-                stamp: vec![0; grid.cells.len()],
-                ..Search::default()
-            },
+            search: Search::default(),
             cells,
             grid,
             on_ground,
+            outgrown: false,
         })
     }
 
@@ -74,7 +82,17 @@ impl Robot {
     /// `w = ceil(n / h)` columns, filled row by row from `(0, 0)` eastward,
     /// bottom row first.
     pub fn block(n: usize) -> Result<Robot, InvalidRobot> {
+        if n > MAX_MODULES {
+            return Err(InvalidRobot::TooMany(n));
+        }
         Robot::new(block_cells(n))
+    }
+
+    /// Whether a move failed because the robot would have needed a grid
+    /// beyond [`MAX_GRID_CELLS`]: the run then left the model's unbounded
+    /// lattice, and its results should not be trusted.
+    pub fn outgrown(&self) -> bool {
+        self.outgrown
     }
 
     pub fn len(&self) -> usize {
@@ -163,17 +181,88 @@ impl Robot {
         if geometric.is_empty() {
             return geometric;
         }
-        let mut search = Search {
-            stamp: vec![0; self.grid.cells.len()],
-            ..Search::default()
-        };
-        if !RING_LINKS_FACES[ring as usize] && !links_faces(&self.grid, i, ring, &mut search) {
-            return ActionSet::EMPTY;
+        if !RING_LINKS_FACES[ring as usize] {
+            let mut reach = InSet {
+                cells: &self.grid.cells,
+                reached: HashSet::new(),
+            };
+            let w = self.grid.width as usize;
+            if !links_faces(w, i, ring, &mut reach, &mut Vec::new()) {
+                return ActionSet::EMPTY;
+            }
         }
         geometric
             .iter()
             .filter(|&a| self.keeps_ground(p, a))
             .collect()
+    }
+
+    /// [`Robot::executable`] for every module at once, in O(n): the cut
+    /// modules (those whose removal would split the robot) come from one
+    /// depth-first search (Tarjan's articulation points) instead of a
+    /// search per module.
+    pub fn executable_all(&self) -> Vec<ActionSet> {
+        let cut = self.cut_modules();
+        (0..self.len())
+            .map(|module| {
+                let p = self.cells[module];
+                let ring = self.grid.ring(self.grid.index(p));
+                let geometric = MOVES[(p.y == 0) as usize][ring as usize];
+                if cut[module] {
+                    return ActionSet::EMPTY;
+                }
+                geometric
+                    .iter()
+                    .filter(|&a| self.keeps_ground(p, a))
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// Whether each module is a cut module: the rest of the robot would not
+    /// be 4-connected without it. Iterative (no recursion, so a tower of a
+    /// million modules is fine).
+    pub fn cut_modules(&self) -> Vec<bool> {
+        let n = self.len();
+        let at: std::collections::HashMap<Cell, usize> =
+            self.cells.iter().enumerate().map(|(i, &c)| (c, i)).collect();
+        const FACES: [(i32, i32); 4] = [(0, 1), (1, 0), (0, -1), (-1, 0)];
+        let (mut order, mut low) = (vec![0usize; n], vec![0usize; n]);
+        let mut cut = vec![false; n];
+        let mut time = 1;
+        let mut root_children = 0;
+        order[0] = time;
+        low[0] = time;
+        // (module, its parent in the search, the next face to look at)
+        let mut stack = vec![(0usize, usize::MAX, 0usize)];
+        while let Some(top) = stack.last_mut() {
+            let (v, parent, face) = *top;
+            if face < 4 {
+                top.2 += 1;
+                let Some(&u) = at.get(&self.cells[v].offset(FACES[face])) else {
+                    continue;
+                };
+                if order[u] == 0 {
+                    time += 1;
+                    order[u] = time;
+                    low[u] = time;
+                    root_children += (v == 0) as usize;
+                    stack.push((u, v, 0));
+                } else if u != parent {
+                    low[v] = low[v].min(order[u]);
+                }
+            } else {
+                stack.pop();
+                if parent != usize::MAX {
+                    low[parent] = low[parent].min(low[v]);
+                    if parent != 0 && low[v] >= order[parent] {
+                        cut[parent] = true;
+                    }
+                }
+            }
+        }
+        cut[0] = root_children >= 2;
+        cut
     }
 
     /// Tries `action` for `module`: executes it and returns the new cell, or
@@ -202,7 +291,7 @@ impl Robot {
         {
             return None;
         }
-        if !RING_LINKS_FACES[ring as usize] && !links_faces(&self.grid, i, ring, &mut self.search) {
+        if !RING_LINKS_FACES[ring as usize] && !self.links_faces(i, ring) {
             return None;
         }
         let t = p.offset(action.offset());
@@ -211,12 +300,54 @@ impl Robot {
         self.grid.cells[ti] = MODULE;
         self.cells[module] = t;
         self.on_ground = self.on_ground + (t.y == 0) as usize - (p.y == 0) as usize;
-        if !self.grid.has_margin(t) {
-            self.grid = Grid::covering(&self.cells);
-            self.search.stamp = vec![0; self.grid.cells.len()];
-            self.search.epoch = 0;
+        if !self.grid.has_margin(t) && !self.regrow(module, p, i) {
+            return None;
         }
         Some(t)
+    }
+
+    /// Rebuilds the grid around the robot after `module` moved from `p`
+    /// (grid index `i`) to the edge of the margin; when the grid would be
+    /// too large, undoes the move instead, marks the robot outgrown and
+    /// returns false.
+    #[cold]
+    #[inline(never)]
+    fn regrow(&mut self, module: usize, p: Cell, i: usize) -> bool {
+        match Grid::covering(&self.cells) {
+            Ok(grid) => {
+                self.grid = grid;
+                true
+            }
+            Err(_) => {
+                let t = self.cells[module];
+                let ti = self.grid.index(t);
+                self.grid.cells[ti] = EMPTY;
+                self.grid.cells[i] = MODULE;
+                self.cells[module] = p;
+                self.on_ground = self.on_ground + (p.y == 0) as usize - (t.y == 0) as usize;
+                self.outgrown = true;
+                false
+            }
+        }
+    }
+
+    /// [`links_faces`] with the marks in the grid, cleared afterwards. Out
+    /// of line: the ring settles all but a few moves in a thousand.
+    #[inline(never)]
+    fn links_faces(&mut self, i: usize, ring: u8) -> bool {
+        let queue = &mut self.search.queue;
+        let linked = links_faces(
+            self.grid.width as usize,
+            i,
+            ring,
+            &mut InGrid(&mut self.grid.cells),
+            queue,
+        );
+        self.grid.cells[i] = MODULE;
+        for &k in queue.iter() {
+            self.grid.cells[k] = MODULE;
+        }
+        linked
     }
 
     /// Grid index and ring of a module, for the episode loop.
@@ -246,11 +377,47 @@ impl Robot {
     }
 }
 
-/// Whether the occupied face cells around grid index `i` stay connected to
-/// each other without the module at `i` (then the rest of the robot does too,
-/// since every path to the module went through one of them).
-fn links_faces(grid: &Grid, i: usize, ring: u8, search: &mut Search) -> bool {
-    let w = grid.width as usize;
+/// Marks the modules a connectivity search reaches.
+trait Reach {
+    /// Whether grid index `k` holds a module not reached before; marks it.
+    fn reach(&mut self, k: usize) -> bool;
+}
+
+/// Marks in the grid itself (the [`SEEN`] bit), cleared after the search
+/// from its queue: no memory beyond the cells reached.
+struct InGrid<'a>(&'a mut [u8]);
+
+impl Reach for InGrid<'_> {
+    #[inline]
+    fn reach(&mut self, k: usize) -> bool {
+        let new = self.0[k] == MODULE;
+        if new {
+            self.0[k] = MODULE | SEEN;
+        }
+        new
+    }
+}
+
+/// Marks in a set, for queries that may not change the robot.
+struct InSet<'a> {
+    cells: &'a [u8],
+    reached: HashSet<usize>,
+}
+
+impl Reach for InSet<'_> {
+    fn reach(&mut self, k: usize) -> bool {
+        self.cells[k] == MODULE && self.reached.insert(k)
+    }
+}
+
+/// Whether the occupied face cells around grid index `i` (in a grid `w`
+/// cells wide) stay connected to each other without the module at `i`
+/// (then the rest of the robot does too, since every path to the module
+/// went through one of them). Visits only modules, breadth first from one
+/// face neighbour, and stops as soon as every other one is reached;
+/// `queue` ends with every module reached but the mover.
+#[inline]
+fn links_faces<R: Reach>(w: usize, i: usize, ring: u8, reach: &mut R, queue: &mut Vec<usize>) -> bool {
     let mut found = [0usize; 4];
     let mut count = 0;
     for (b, j) in [(1u8, i + w), (4, i + 1), (16, i - w), (64, i - 1)] {
@@ -260,31 +427,26 @@ fn links_faces(grid: &Grid, i: usize, ring: u8, search: &mut Search) -> bool {
         }
     }
     let faces = &found[..count];
+    queue.clear();
     if faces.len() <= 1 {
         return true;
     }
-    search.epoch = search.epoch.wrapping_add(1);
-    if search.epoch == 0 {
-        search.stamp.fill(0);
-        search.epoch = 1;
-    }
-    let epoch = search.epoch;
-    search.stamp[i] = epoch;
-    search.stamp[faces[0]] = epoch;
-    search.stack.clear();
-    search.stack.push(faces[0]);
+    reach.reach(i);
+    reach.reach(faces[0]);
+    queue.push(faces[0]);
     let mut missing = faces.len() - 1;
-    while let Some(j) = search.stack.pop() {
+    let mut next = 0;
+    while let Some(&j) = queue.get(next) {
+        next += 1;
         for k in [j + w, j + 1, j - w, j - 1] {
-            if grid.cells[k] == MODULE && search.stamp[k] != epoch {
-                search.stamp[k] = epoch;
+            if reach.reach(k) {
+                queue.push(k);
                 if faces.contains(&k) {
                     missing -= 1;
                     if missing == 0 {
                         return true;
                     }
                 }
-                search.stack.push(k);
             }
         }
     }

@@ -10,44 +10,53 @@
 
 use crate::action::Cell;
 use crate::input::InputError;
+use crate::limits::{MAX_MODULES, MAX_SHAPE_BYTES};
 use crate::robot::{InvalidRobot, Robot};
-use std::collections::HashMap;
 use std::path::Path;
 
 /// A robot read from text. Modules are numbered row by row from the bottom,
 /// West to East (the start block's order).
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug)]
 pub struct Shape {
-    cells: Vec<Cell>,
+    robot: Robot,
 }
 
 /// A shape file that is not a valid robot.
 pub type ShapeError = InputError;
 
 impl Shape {
-    /// Reads and checks a shape file.
+    /// Reads and checks a shape file (at most [`MAX_SHAPE_BYTES`]).
     pub fn read(path: &Path) -> Result<Shape, ShapeError> {
-        let text = InputError::read(path)?;
+        let text = InputError::read(path, MAX_SHAPE_BYTES)?;
         Shape::parse(&text, &path.display().to_string())
     }
 
-    /// Parses shape text; `file` names the source in errors.
+    /// Parses shape text; `file` names the source in errors. At most
+    /// [`MAX_MODULES`] modules, counted before any is stored.
     pub fn parse(text: &str, file: &str) -> Result<Shape, ShapeError> {
         let error = |line: usize, problem: String| InputError::new(file, line, problem);
-        let lines: Vec<&str> = text
-            .lines()
-            .map(|l| l.strip_suffix('\r').unwrap_or(l))
-            .collect();
-        let Some(bottom) = lines.iter().rposition(|l| !l.trim().is_empty()) else {
+        let lines = || text.lines().map(|l| l.strip_suffix('\r').unwrap_or(l));
+        let Some(bottom) = lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty())
+            .map(|(i, _)| i)
+            .last()
+        else {
             return Err(error(1, "no modules: the file has no `#`".into()));
         };
-        // Cells with the line each came from, bottom row first, West to East.
-        let mut found: Vec<(Cell, usize)> = Vec::new();
-        for (row, line) in lines[..=bottom].iter().enumerate().rev() {
-            let y = (bottom - row) as i32;
+        let mut modules = 0usize;
+        for (row, line) in lines().enumerate().take(bottom + 1) {
             for (x, ch) in line.chars().enumerate() {
                 match ch {
-                    '#' => found.push((Cell::new(x as i32, y), row + 1)),
+                    '#' => {
+                        modules += 1;
+                        if modules > MAX_MODULES {
+                            return Err(error(
+                                row + 1,
+                                format!("more than {MAX_MODULES} modules, the most srmr holds"),
+                            ));
+                        }
+                    }
                     '.' | ' ' => {}
                     other => {
                         return Err(error(
@@ -61,35 +70,51 @@ impl Shape {
                 }
             }
         }
-        let line_of: HashMap<Cell, usize> = found.iter().copied().collect();
+        // Cells with the line each came from, bottom row first, West to East.
+        let mut found: Vec<(Cell, usize)> = Vec::with_capacity(modules);
+        for (row, line) in lines().enumerate().take(bottom + 1) {
+            let y = (bottom - row) as i32;
+            for (x, ch) in line.chars().enumerate() {
+                if ch == '#' {
+                    found.push((Cell::new(x as i32, y), row + 1));
+                }
+            }
+        }
+        found.sort_by_key(|&(c, _)| (c.y, c.x));
         let cells: Vec<Cell> = found.iter().map(|&(c, _)| c).collect();
-        match Robot::new(cells.clone()) {
-            Ok(_) => Ok(Shape { cells }),
+        let line_of = |c: Cell| {
+            found
+                .iter()
+                .find(|&&(f, _)| f == c)
+                .map_or(1, |&(_, line)| line)
+        };
+        match Robot::new(cells) {
+            Ok(robot) => Ok(Shape { robot }),
             Err(InvalidRobot::Empty) => Err(error(1, "no modules: the file has no `#`".into())),
             Err(InvalidRobot::Floating) => Err(error(
                 bottom + 1,
                 "no module on the bottom row (the last non-blank line is y = 0)".into(),
             )),
             Err(InvalidRobot::Disconnected(cut, from)) => Err(error(
-                line_of[&cut],
+                line_of(cut),
                 format!(
                     "the robot is not 4-connected: the module in column {} is cut off from the module in column {} of line {}",
                     cut.x + 1,
                     from.x + 1,
-                    line_of[&from]
+                    line_of(from)
                 ),
             )),
-            // Parsing yields distinct cells with y >= 0.
+            // Parsing yields distinct cells with y >= 0, and at most MAX_MODULES.
             Err(e) => Err(error(1, e.to_string())),
         }
     }
 
     pub fn cells(&self) -> &[Cell] {
-        &self.cells
+        self.robot.cells()
     }
 
     pub fn into_robot(self) -> Robot {
-        Robot::new(self.cells).expect("a parsed shape is a valid robot")
+        self.robot
     }
 
     /// Draws cells in the shape format, from the westmost module's column

@@ -134,6 +134,15 @@ proptest! {
         same_robot(&robot, &Model::of(&robot))?;
     }
 
+    /// The O(n) pass over all modules (cut modules found once) gives each
+    /// module's executable moves, as the search per module does.
+    #[test]
+    fn executable_all_is_executable_for_each_module(cells in arb_robot(40)) {
+        let robot = Robot::new(cells).unwrap();
+        let each: Vec<_> = (0..robot.len()).map(|i| robot.executable(i)).collect();
+        prop_assert_eq!(robot.executable_all(), each, "\n{}", draw(robot.cells(), 0));
+    }
+
     /// `try_move` executes exactly the executable moves, keeps the robot
     /// valid, and a failed action changes nothing.
     #[test]

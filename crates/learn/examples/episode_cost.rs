@@ -5,6 +5,7 @@
 //! ```text
 //! cargo run --release -p srmr-learn --example episode_cost -- MODE [N]
 //!   sim     N simulation episodes alone (random controller)
+//!   hand    N simulation episodes of the hand-designed gait
 //!   learn   N GAPS learning episodes alone (the default)
 //!   train   N episodes of `srmr train`'s centralized GAPS, then distributed
 //!   rows    over N learning episodes, the observations met per episode and
@@ -12,7 +13,7 @@
 //!   softmax 10^6 policy rows computed when met, and side by side
 //! ```
 
-use srmr_control::Uniform;
+use srmr_control::{builtin, Uniform};
 use srmr_lattice::{stream, Episode, Robot};
 use srmr_learn::{initial_policy, train, Gaps, LearnConfig, Mode, PolicyCache};
 use std::time::Instant;
@@ -38,6 +39,17 @@ fn main() {
                 let mut robot = start.clone();
                 total += episode
                     .run(&mut robot, &mut Uniform, &mut stream(seed, 0), &mut ())
+                    .reward();
+            }
+            println!("total reward {total}");
+        }
+        "hand" => {
+            let mut hand = builtin("hand").unwrap();
+            let mut total = 0.0;
+            for seed in 0..n {
+                let mut robot = start.clone();
+                total += episode
+                    .run(&mut robot, &mut hand, &mut stream(seed, 0), &mut ())
                     .reward();
             }
             println!("total reward {total}");
@@ -109,7 +121,7 @@ fn main() {
             println!("{:.1} ns per row computed side by side", ns(t));
         }
         other => {
-            eprintln!("unknown mode `{other}`: sim, learn, train, rows or softmax");
+            eprintln!("unknown mode `{other}`: sim, hand, learn, train, rows or softmax");
             std::process::exit(2);
         }
     }

@@ -4,8 +4,23 @@
 use crate::schedule::Schedule;
 use crate::space::ObservationSpace;
 use serde::{Deserialize, Serialize};
+use srmr_lattice::limits::{MAX_MODULES, MAX_STEPS};
 use srmr_lattice::{Support, TurnOrder};
 use std::fmt;
+
+/// Episodes of one trial, IGAPS stages included (10 million): the learning
+/// curve keeps 40 bytes an episode (400 MB at this length), and at 15
+/// modules the trial already takes about ten minutes.
+pub const MAX_EPISODES: u64 = 10_000_000;
+
+/// Test runs of one protocol (a million): each is kept (16 bytes) for the
+/// report and its statistics.
+pub const MAX_RUNS: u64 = 1_000_000;
+
+/// The largest magnitude of a schedule value, `init_scale` and
+/// `partial_strength`: beyond it every softmax is one-hot anyway, and sums
+/// of parameters could overflow.
+pub const MAX_MAGNITUDE: f64 = 1e6;
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -180,6 +195,15 @@ impl fmt::Display for ConfigError {
 
 impl std::error::Error for ConfigError {}
 
+/// A number as people write it: `1e308`, not 309 digits.
+pub(crate) fn short(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e7).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 fn bad(key: &str, problem: impl Into<String>) -> ConfigError {
     ConfigError {
         key: key.into(),
@@ -214,37 +238,62 @@ impl LearnConfig {
     }
 
     fn check(&self) -> Result<(), ConfigError> {
-        if self.modules == 0 {
-            return Err(bad("modules", "must be at least 1"));
-        }
-        if self.episodes == 0 {
-            return Err(bad("episodes", "must be at least 1"));
-        }
-        if self.steps == 0 {
-            return Err(bad("steps", "must be at least 1"));
-        }
-        if !(self.init_scale.is_finite() && self.init_scale >= 0.0) {
-            return Err(bad("init_scale", "must be a finite number >= 0"));
-        }
-        if !self.partial_strength.is_finite() {
-            return Err(bad("partial_strength", "must be a finite number"));
-        }
+        let count = |key: &str, v: u64, max: u64| {
+            if v == 0 {
+                Err(bad(key, "must be at least 1"))
+            } else if v > max {
+                Err(bad(key, format!("must be at most {max} (srmr's limit), not {v}")))
+            } else {
+                Ok(())
+            }
+        };
+        count("modules", self.modules as u64, MAX_MODULES as u64)?;
+        count("episodes", self.episodes, MAX_EPISODES)?;
+        count("steps", self.steps as u64, MAX_STEPS as u64)?;
+        count("test.steps", self.test.steps as u64, MAX_STEPS as u64)?;
+        count("test.runs", self.test.runs, MAX_RUNS)?;
+        let magnitude = |key: &str, v: f64, min: f64| {
+            if v.is_finite() && v >= min && v.abs() <= MAX_MAGNITUDE {
+                Ok(())
+            } else {
+                let range = if min == 0.0 { "0" } else { "-1e6" };
+                Err(bad(key, format!("must be a number from {range} to 1e6, not {}", short(v))))
+            }
+        };
+        magnitude("init_scale", self.init_scale, 0.0)?;
+        magnitude("partial_strength", self.partial_strength, -MAX_MAGNITUDE)?;
         if !(0.0..=1.0).contains(&self.gamma) {
             return Err(bad("gamma", "must be in [0, 1]"));
         }
+        let td = matches!(self.learner, Learner::QLearning | Learner::Sarsa);
         for (key, s) in [("alpha", self.alpha), ("beta", self.beta)] {
             let s = s.expect("resolved");
-            if !(s.start.is_finite() && s.end.is_finite() && s.start >= 0.0 && s.end >= 0.0) {
-                return Err(bad(key, "start and end must be finite numbers >= 0"));
+            magnitude(&format!("{key}.start"), s.start, 0.0)?;
+            magnitude(&format!("{key}.end"), s.end, 0.0)?;
+        }
+        if td {
+            let a = self.alpha.expect("resolved");
+            if a.start > 1.0 || a.end > 1.0 {
+                return Err(bad(
+                    "alpha",
+                    "Q-learning and Sarsa need a learning rate in [0, 1] (larger ones diverge)",
+                ));
             }
         }
-        if self.test.steps == 0 {
-            return Err(bad("test.steps", "must be at least 1"));
+        if self.incremental != Incremental::None {
+            count("stage_episodes", self.stage_episodes, MAX_EPISODES)?;
+            let stages = self.stage_count() as u64;
+            let total = stages
+                .checked_mul(self.stage_episodes)
+                .and_then(|t| t.checked_add(self.episodes))
+                .filter(|&t| t <= MAX_EPISODES);
+            if total.is_none() {
+                return Err(bad(
+                    "stage_episodes",
+                    format!("{stages} IGAPS stages of {} episodes and {} at the target size pass srmr's limit of {MAX_EPISODES} episodes a trial", self.stage_episodes, self.episodes),
+                ));
+            }
         }
-        if self.test.runs == 0 {
-            return Err(bad("test.runs", "must be at least 1"));
-        }
-        let td = matches!(self.learner, Learner::QLearning | Learner::Sarsa);
         if td && self.mode == Mode::Distributed {
             return Err(bad(
                 "mode",
@@ -263,9 +312,6 @@ impl LearnConfig {
                     "incremental",
                     "IGAPS grows one shared policy; use mode = \"centralized\"",
                 ));
-            }
-            if self.stage_episodes == 0 {
-                return Err(bad("stage_episodes", "must be at least 1"));
             }
         }
         match self.incremental {
@@ -312,7 +358,16 @@ impl LearnConfig {
 
     /// Episodes of the whole trial, IGAPS stages included.
     pub fn total_episodes(&self) -> u64 {
-        self.stage_sizes().len() as u64 * self.stage_episodes + self.episodes
+        self.stage_count() as u64 * self.stage_episodes + self.episodes
+    }
+
+    /// How many IGAPS stages come before the target size.
+    fn stage_count(&self) -> usize {
+        match self.incremental {
+            Incremental::None => 0,
+            Incremental::ByModule => self.modules.saturating_sub(2),
+            Incremental::BySide => self.side().map_or(0, |k| k - 2),
+        }
     }
 
     /// Robot sizes of the IGAPS stages before the target size.

@@ -114,35 +114,46 @@ pub fn test_runs<S: Controller, G: Controller>(
     seed: u64,
     permute: bool,
 ) -> Vec<TestRun> {
+    (0..protocol.runs)
+        .map(|k| test_run(sampled, greedy, start, protocol, seed, permute, k))
+        .collect()
+}
+
+/// Test run `k` of [`test_runs`] alone.
+pub fn test_run<S: Controller, G: Controller>(
+    sampled: &mut S,
+    greedy: &mut G,
+    start: &Robot,
+    protocol: &TestProtocol,
+    seed: u64,
+    permute: bool,
+    k: u64,
+) -> TestRun {
     let episode = Episode {
         steps: protocol.steps,
         order: protocol.order,
     };
-    (0..protocol.runs)
-        .map(|k| {
-            let mut rng = stream(seed, 2 * k);
-            let mut robot = start.clone();
-            if permute {
-                robot.shuffle_modules(&mut rng);
-            }
-            let mut progress = Progress(Vec::with_capacity(protocol.steps + 1));
-            let reward = episode
-                .run(&mut robot, sampled, &mut rng, &mut progress)
-                .reward();
-            let mut rng = stream(seed, 2 * k + 1);
-            let mut robot = start.clone();
-            if permute {
-                robot.shuffle_modules(&mut rng);
-            }
-            let mut stall = Stall::default();
-            episode.run(&mut robot, greedy, &mut rng, &mut stall);
-            TestRun {
-                reward,
-                stuck: is_stuck(&progress.0),
-                frozen: stall.frozen,
-            }
-        })
-        .collect()
+    let mut rng = stream(seed, 2 * k);
+    let mut robot = start.clone();
+    if permute {
+        robot.shuffle_modules(&mut rng);
+    }
+    let mut progress = Progress(Vec::with_capacity(protocol.steps + 1));
+    let reward = episode
+        .run(&mut robot, sampled, &mut rng, &mut progress)
+        .reward();
+    let mut rng = stream(seed, 2 * k + 1);
+    let mut robot = start.clone();
+    if permute {
+        robot.shuffle_modules(&mut rng);
+    }
+    let mut stall = Stall::default();
+    episode.run(&mut robot, greedy, &mut rng, &mut stall);
+    TestRun {
+        reward,
+        stuck: is_stuck(&progress.0),
+        frozen: stall.frozen,
+    }
 }
 
 /// Test runs of learned policies.

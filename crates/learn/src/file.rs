@@ -1,7 +1,7 @@
 //! Policy files: the learned parameters with everything needed to redo them.
 
-use crate::config::LearnConfig;
-use crate::policy::Policy;
+use crate::config::{LearnConfig, Learner, Mode, MAX_MAGNITUDE};
+use crate::policy::{Policy, Representation};
 use serde::{Deserialize, Serialize};
 use srmr_lattice::InputError;
 use std::path::Path;
@@ -28,33 +28,86 @@ impl PolicyFile {
         }
     }
 
+    /// Reads and checks a policy file (at most [`MAX_JSON_BYTES`]).
+    ///
+    /// [`MAX_JSON_BYTES`]: srmr_lattice::limits::MAX_JSON_BYTES
     pub fn read(path: &Path) -> Result<PolicyFile, InputError> {
-        let text = InputError::read(path)?;
-        let file: PolicyFile = serde_json::from_str(&text).map_err(|e| {
-            InputError::new(
-                path.display().to_string(),
-                e.line(),
-                format!("not a policy file: {e}"),
-            )
-        })?;
-        file.check()
-            .map_err(|problem| InputError::new(path.display().to_string(), 1, problem))?;
-        Ok(file)
+        let text = InputError::read(path, srmr_lattice::limits::MAX_JSON_BYTES)?;
+        PolicyFile::parse(&text, &path.display().to_string())
     }
 
-    /// Parameter counts that fit the representation.
-    fn check(&self) -> Result<(), String> {
-        if self.policies.is_empty() {
-            return Err("no policies".into());
+    /// Parses and checks policy-file text; `file` names the source in errors.
+    pub fn parse(text: &str, file: &str) -> Result<PolicyFile, InputError> {
+        let parsed: PolicyFile = serde_json::from_str(text)
+            .map_err(|e| InputError::new(file, e.line(), format!("not a policy file: {e}")))?;
+        parsed
+            .check()
+            .map_err(|problem| InputError::new(file, 1, problem))?;
+        Ok(parsed)
+    }
+
+    /// Whether the file is whole and consistent: a valid config, one policy
+    /// (centralized) or one per module (distributed), each over the
+    /// config's observation space, with the parameters its representation
+    /// needs and a finite beta.
+    pub fn check(&self) -> Result<(), String> {
+        let resolved = self
+            .config
+            .clone()
+            .resolve()
+            .map_err(|e| format!("config: {e}"))?;
+        if resolved != self.config {
+            return Err("config: the schedules `alpha` and `beta` are missing".into());
         }
-        for p in &self.policies {
-            let expected = Policy::zeros(p.space, p.representation.clone(), p.beta)
-                .theta
-                .len();
-            if p.theta.len() != expected {
+        let expected = match self.config.mode {
+            Mode::Distributed => self.config.modules,
+            Mode::Centralized => 1,
+        };
+        if self.policies.len() != expected {
+            return Err(format!(
+                "{} policies, but a {} config of {} modules has {expected}",
+                self.policies.len(),
+                serde_json::to_value(self.config.mode)
+                    .ok()
+                    .and_then(|v| v.as_str().map(String::from))
+                    .unwrap_or_default(),
+                self.config.modules
+            ));
+        }
+        let space = self.config.space();
+        let loglinear = self.config.learner == Learner::Llgaps;
+        for (k, p) in self.policies.iter().enumerate() {
+            if p.space != space {
                 return Err(format!(
-                    "a policy has {} parameters, its representation needs {expected}",
+                    "policy {k}: its observation space is not the config's ({})",
+                    serde_json::to_string(&space).unwrap_or_default()
+                ));
+            }
+            if loglinear != matches!(p.representation, Representation::LogLinear { .. }) {
+                return Err(format!(
+                    "policy {k}: a {} representation for learner {}",
+                    if loglinear { "tabular" } else { "log-linear" },
+                    serde_json::to_value(self.config.learner)
+                        .ok()
+                        .and_then(|v| v.as_str().map(String::from))
+                        .unwrap_or_default()
+                ));
+            }
+            let needed = match &p.representation {
+                Representation::Tabular => p.space.size(),
+                Representation::LogLinear { masks } => masks.len(),
+            }
+            .saturating_mul(9);
+            if p.theta.len() != needed {
+                return Err(format!(
+                    "policy {k} has {} parameters, its representation needs {needed}",
                     p.theta.len()
+                ));
+            }
+            if !(p.beta.is_finite() && (0.0..=MAX_MAGNITUDE).contains(&p.beta)) {
+                return Err(format!(
+                    "policy {k}: beta must be a number from 0 to 1e6, not {}",
+                    crate::config::short(p.beta)
                 ));
             }
         }

@@ -44,12 +44,16 @@ mod stats;
 mod td;
 mod trial;
 
+pub use config::{MAX_EPISODES, MAX_MAGNITUDE, MAX_RUNS};
+pub use policy::MAX_PARAMETERS;
 pub use config::{
     ConfigError, Incremental, Init, LearnConfig, Learner, Mode, ObservationKind, SupportKind,
     TestProtocol,
 };
 pub use distill::{distill, Distilled, DistilledRule};
-pub use evaluate::{is_stuck, mean_sd, test_policies, test_runs, PolicyController, TestRun};
+pub use evaluate::{
+    is_stuck, mean_sd, test_policies, test_run, test_runs, PolicyController, TestRun,
+};
 pub use features::{extended_masks, indicator_masks, standard_masks, Mask};
 pub use file::PolicyFile;
 pub use gaps::{add_trace, Counts, Gaps};

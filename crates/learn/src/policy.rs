@@ -18,11 +18,17 @@ pub enum Representation {
     LogLinear { masks: Vec<Mask> },
 }
 
+/// Parameters of one policy at most (2^17): the largest tabular space,
+/// extended with the support bit, needs 8,192 × 9 = 73,728. Policy files
+/// with more are refused while they are read, before they take memory.
+pub const MAX_PARAMETERS: usize = 1 << 17;
+
 /// `pi(a | o) ∝ exp(beta * score(o, a))` over the actions allowed after `o`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Policy {
     pub space: ObservationSpace,
     pub representation: Representation,
+    #[serde(deserialize_with = "bounded_parameters")]
     pub theta: Vec<f64>,
     /// Inverse temperature.
     pub beta: f64,
@@ -97,6 +103,10 @@ impl Policy {
         let best = (0..9).fold(0, |b, a| if p[a] > p[b] { a } else { b });
         Action::ALL[best]
     }
+}
+
+fn bounded_parameters<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    srmr_lattice::limits::bounded_list(d, MAX_PARAMETERS, "parameters in a policy")
 }
 
 /// Which of `policies` policies acts for `module`: the one shared policy

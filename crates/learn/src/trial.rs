@@ -87,12 +87,18 @@ pub fn train(
         steps: config.steps,
         order: config.order,
     };
-    let mut stages: Vec<(Robot, u64)> = config
+    // IGAPS stages, then the target: each stage's robot is built when the
+    // stage begins (a thousand-module trial has a thousand stages).
+    let stages: Vec<(Option<usize>, u64)> = config
         .stage_sizes()
         .into_iter()
-        .map(|n| (Robot::block(n).expect("n >= 2"), config.stage_episodes))
+        .map(|n| (Some(n), config.stage_episodes))
+        .chain([(None, config.episodes)])
         .collect();
-    stages.push((start.clone(), config.episodes));
+    let robot_of = |size: Option<usize>| match size {
+        Some(n) => Robot::block(n).expect("a stage is smaller than the checked target"),
+        None => start.clone(),
+    };
     let mut curve = Vec::with_capacity(config.total_episodes() as usize);
     let mut e = 0u64;
     let mut step = |robot: &Robot, run: &mut dyn FnMut(&mut Robot, f64, f64) -> f64| {
@@ -118,9 +124,10 @@ pub fn train(
             };
             let policies = (0..n).map(|_| initial_policy(config, &mut rng)).collect();
             let mut gaps = Gaps::distributed(policies);
-            for (robot, episodes) in &stages {
-                for _ in 0..*episodes {
-                    step(robot, &mut |r, a, b| {
+            for &(size, episodes) in &stages {
+                let robot = robot_of(size);
+                for _ in 0..episodes {
+                    step(&robot, &mut |r, a, b| {
                         gaps.learn(r, &episode, a, b, &mut rng).reward()
                     });
                 }
@@ -135,9 +142,10 @@ pub fn train(
             };
             let init = initial_policy(config, &mut rng);
             let mut td = TdLearner::new(kind, init.space, init.theta, config.gamma);
-            for (robot, episodes) in &stages {
-                for _ in 0..*episodes {
-                    step(robot, &mut |r, a, b| {
+            for &(size, episodes) in &stages {
+                let robot = robot_of(size);
+                for _ in 0..episodes {
+                    step(&robot, &mut |r, a, b| {
                         td.learn(r, &episode, a, b, &mut rng).reward()
                     });
                 }
