@@ -90,6 +90,7 @@ pub fn run(args: &PlayArgs, out: &mut dyn Write) -> Result<()> {
             &mut (&mut watch, Steps(&bar)),
         );
         bar.finish_and_clear();
+        refuse_outgrown(&robot)?;
         let mut finished = Vec::new();
         if let Some(trace) = watch.trace.take() {
             finished.push(trace.finish()?);
@@ -121,6 +122,7 @@ pub fn run(args: &PlayArgs, out: &mut dyn Write) -> Result<()> {
     } else {
         let result = episode.run(&mut robot, &mut controller, &mut rng, &mut Steps(&bar));
         bar.finish_and_clear();
+        refuse_outgrown(&robot)?;
         result
     };
     writeln!(
@@ -132,9 +134,14 @@ pub fn run(args: &PlayArgs, out: &mut dyn Write) -> Result<()> {
         episode.order,
         seed
     )?;
+    Ok(())
+}
+
+/// A run in which moves failed for want of room is not the model's.
+fn refuse_outgrown(robot: &Robot) -> Result<()> {
     if robot.outgrown() {
         bail!(
-            "the robot grew past srmr's world ({} cells of grid): some moves failed for that, so the reward is not the model's",
+            "the robot spread past srmr's grid limit ({} cells): moves failed for want of room, so the run is not the model's",
             srmr_lattice::limits::MAX_GRID_CELLS
         );
     }

@@ -55,6 +55,17 @@ const NUMBERS: &[&str] = &[
     "131072", "131073", "8192", "73728",
 ];
 
+/// [`NUMBERS`] but those at or under a limit of work (steps, episodes,
+/// modules, runs): inputs that run commands take these, so that every run
+/// is short or refused (a valid run at a limit takes minutes, as it should).
+const CHEAP_NUMBERS: &[&str] = &[
+    "0", "-1", "1", "2", "3", "4", "9", "15", "16", "-0", "0.5", "1.5", "-2.5", "1e6", "1e7",
+    "1e300", "1e308", "1e309", "-1e309", "1e-320", "NaN", "inf", "-inf", "nan",
+    "4294967296", "9223372036854775807", "9223372036854775808", "18446744073709551615",
+    "18446744073709551616", "10000001", "999999999999", "1099511627776", "1e400", "00", "01",
+    "1_000", "0x10", "+1", "true", "\"1\"", "[]", "{}",
+];
+
 /// Pieces of every format srmr reads.
 const TOKENS: &[&str] = &[
     "#", ".", "\n", "\r\n", " ", "\t", "[", "]", "{", "}", "\"", ",", ":", "=", "->", "//", "@",
@@ -111,6 +122,10 @@ fn numbers(text: &[u8]) -> Vec<(usize, usize)> {
 }
 
 fn mutate(seed: &[u8], edits: &[Edit]) -> Vec<u8> {
+    mutate_with(seed, edits, NUMBERS)
+}
+
+fn mutate_with(seed: &[u8], edits: &[Edit], numbers: &[&str]) -> Vec<u8> {
     let mut t = seed.to_vec();
     for e in edits {
         let at = |p: usize, t: &Vec<u8>| p % (t.len() + 1);
@@ -129,7 +144,7 @@ fn mutate(seed: &[u8], edits: &[Edit]) -> Vec<u8> {
                 let spans = numbers(&t);
                 if !spans.is_empty() {
                     let (a, b) = spans[nth % spans.len()];
-                    t.splice(a..b, NUMBERS[number % NUMBERS.len()].bytes());
+                    t.splice(a..b, numbers[number % numbers.len()].bytes());
                 }
             }
             Edit::Repeat { at: p, len, times } => {
@@ -430,7 +445,7 @@ proptest! {
     #[test]
     fn config_files(
         bytes in prop_oneof![config_table(), mutated(&seeds().configs)],
-        sets in prop::collection::vec(override_flag(), 0..3),
+        sets in prop::collection::vec(override_flag(NUMBERS), 0..3),
     ) {
         let dir = tempfile::tempdir().unwrap();
         let file = dir.path().join("fuzz.toml");
@@ -516,7 +531,7 @@ const VALUES: &[&str] = &[
     "\"distributed\"", "\"moore\"", "\"extended\"", "\"one-hop\"", "\"multi-hop\"", "\"none\"",
     "\"by-module\"", "\"by-side\"", "\"zeros\"", "\"uniform\"", "\"shuffled\"", "\"fixed\"",
     "\"random\"", "true", "false", "0", "1", "2", "3", "4", "9", "-1", "0.5", "1e6", "1e7",
-    "1e308", "1000001", "10000001", "18446744073709551615", "\"\"", "[]", "{}",
+    "1e308", "10000001", "18446744073709551615", "\"\"", "[]", "{}",
     "{ start = 0.01, end = 0.001, episodes = 10 }", "{ start = 1e9 }", "{ steps = 3, runs = 1 }",
     "{ steps = 0 }", "nan", "inf", "[[1]]",
 ];
@@ -531,10 +546,10 @@ fn config_table() -> impl Strategy<Value = Vec<u8>> {
     })
 }
 
-fn override_flag() -> impl Strategy<Value = String> {
+fn override_flag(numbers: &'static [&'static str]) -> impl Strategy<Value = String> {
     prop_oneof![
         (0..KEYS.len(), 0..VALUES.len()).prop_map(|(k, v)| format!("{}={}", KEYS[k], VALUES[v])),
-        (0..KEYS.len(), 0..NUMBERS.len()).prop_map(|(k, v)| format!("{}={}", KEYS[k], NUMBERS[v])),
+        (0..KEYS.len(), 0..numbers.len()).prop_map(move |(k, v)| format!("{}={}", KEYS[k], numbers[v])),
         Just("novalue".to_string()),
         Just("=1".to_string()),
     ]
@@ -674,8 +689,8 @@ fn command_line() -> impl Strategy<Value = Vec<Arg>> {
     };
     let train = some_of(vec![
         flag("--config", input(Kind::Config)).boxed(),
-        flag("--set", override_flag().prop_map(Arg::Text)).boxed(),
-        flag("--set", override_flag().prop_map(Arg::Text)).boxed(),
+        flag("--set", override_flag(CHEAP_NUMBERS).prop_map(Arg::Text)).boxed(),
+        flag("--set", override_flag(CHEAP_NUMBERS).prop_map(Arg::Text)).boxed(),
         flag("--learner", text_arg(&["gaps", "llgaps", "q-learning", "sarsa", "bogus"])).boxed(),
         flag("--mode", text_arg(&["centralized", "distributed", "bogus"])).boxed(),
         flag("--modules", count(6, MODULES)).boxed(),
@@ -790,7 +805,8 @@ fn materialize(args: &[Arg], dir: &Path, s: &Seeds) -> Vec<String> {
                 };
                 made += 1;
                 let p = dir.join(format!("input{made}.{ext}"));
-                std::fs::write(&p, mutate(&seeds[k % seeds.len()], edits)).unwrap();
+                std::fs::write(&p, mutate_with(&seeds[k % seeds.len()], edits, CHEAP_NUMBERS))
+                    .unwrap();
                 p.display().to_string()
             }
         })

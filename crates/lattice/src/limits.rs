@@ -14,7 +14,12 @@ pub const MAX_MODULES: usize = 1_000_000;
 /// srmr's world is bounded there.
 ///
 /// [`Robot::outgrown`]: crate::Robot::outgrown
-pub const MAX_GRID_CELLS: usize = 1 << 28;
+pub const MAX_GRID_CELLS: usize = if cfg!(test) {
+    // Small in this crate's own unit tests, so that they can reach it.
+    1 << 16
+} else {
+    1 << 28
+};
 
 /// Time steps of one run (10 million): a test run keeps the centre of mass
 /// after every step (80 MB at this length), and at 15 modules it already

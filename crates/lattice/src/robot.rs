@@ -493,3 +493,47 @@ fn validate(cells: &[Cell]) -> Result<(), InvalidRobot> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `n` modules in a row on the ground.
+    fn line(n: usize) -> Vec<Cell> {
+        (0..n as i32).map(|x| Cell::new(x, 0)).collect()
+    }
+
+    #[test]
+    fn a_robot_too_large_for_the_grid_is_refused() {
+        // Unit tests run with a grid limit of 2^16 cells: a row of 9,000
+        // fits (9,006 × 7 cells with the margins), one of 10,000 does not.
+        assert!(Robot::new(line(9_000)).is_ok());
+        assert!(matches!(Robot::new(line(10_000)), Err(InvalidRobot::TooLarge(_))));
+        assert!(matches!(Robot::block(MAX_MODULES + 1), Err(InvalidRobot::TooMany(_))));
+    }
+
+    #[test]
+    fn a_move_past_the_grid_limit_fails_and_says_so() {
+        let mut robot = Robot::new(line(9_000)).unwrap();
+        // The East end pivots up: one more row would take 9,006 × 8 cells.
+        assert_eq!(robot.executable(8_999).names(), ["NW"]);
+        assert_eq!(robot.try_move(8_999, Action::NW), None);
+        assert!(robot.outgrown());
+        assert!(robot.is_valid());
+        assert_eq!(robot.cells(), &line(9_000)[..]);
+        // The rest of the robot still moves where there is room.
+        let mut small = Robot::new(line(3)).unwrap();
+        assert!(small.try_move(2, Action::NW).is_some());
+        assert!(!small.outgrown());
+    }
+
+    #[test]
+    fn cut_modules_of_a_ring_and_a_row() {
+        let row = Robot::new(line(4)).unwrap();
+        assert_eq!(row.cut_modules(), [false, true, true, false]);
+        let ring: Vec<Cell> = [(0, 0), (1, 0), (2, 0), (2, 1), (2, 2), (1, 2), (0, 2), (0, 1)]
+            .map(|(x, y)| Cell::new(x, y))
+            .to_vec();
+        assert!(Robot::new(ring).unwrap().cut_modules().iter().all(|c| !c));
+    }
+}
