@@ -102,7 +102,7 @@ fn edit() -> impl Strategy<Value = Edit> {
 }
 
 /// Where numbers start and end in `text`.
-fn numbers(text: &[u8]) -> Vec<(usize, usize)> {
+fn number_spans(text: &[u8]) -> Vec<(usize, usize)> {
     let mut spans = Vec::new();
     let mut i = 0;
     while i < text.len() {
@@ -141,7 +141,7 @@ fn mutate_with(seed: &[u8], edits: &[Edit], numbers: &[&str]) -> Vec<u8> {
                 t.splice(a..a, tok.iter().copied());
             }
             Edit::Number { nth, number } => {
-                let spans = numbers(&t);
+                let spans = number_spans(&t);
                 if !spans.is_empty() {
                     let (a, b) = spans[nth % spans.len()];
                     t.splice(a..b, numbers[number % numbers.len()].bytes());
