@@ -18,13 +18,16 @@ pub struct Cli {
 
 /// The limits every input is checked against before any work (the README
 /// says why each is what it is).
-const LIMITS: &str = "Limits (larger inputs are refused, exit status 2):
-  modules a robot    1,000,000, in a grid of at most 2^28 cells (its bounding box and margins)
-  steps a run        10,000,000          episodes a trial   10,000,000 (IGAPS stages included)
-  test runs          1,000,000           trials a condition 10,000
-  threads            256                 pictures           2^25 module positions kept (frames × modules)
-  files              shapes 16 MiB; rules, TOML and manifests 1 MiB; policies and trials 96 MiB
-  parameters         131,072 a policy; |values| up to 1e6 for init_scale, partial_strength, alpha, beta";
+const LIMITS: &str =
+    "Limits (larger inputs are refused with exit status 2; why: docs/robustness.md):
+  modules a robot    1,000,000, in a grid of at most 2^28 cells (bounding box and margins)
+  steps a run        10,000,000   (the centre of mass of every step is kept)
+  episodes a trial   10,000,000   (IGAPS stages included; the curve is kept)
+  test runs          1,000,000    trials a condition  10,000    threads  256
+  pictures           2^25 module positions kept (frames x modules)
+  files              shapes 16 MiB; rules, TOML, manifests 1 MiB; policies, trials 96 MiB
+  values             131,072 parameters a policy; init_scale, partial_strength,
+                     alpha and beta at most 1e6 in size";
 
 #[derive(Subcommand, Debug)]
 pub enum Command {

@@ -24,7 +24,10 @@ struct EvalReport {
 
 pub fn run(args: &EvalArgs, out: &mut dyn Write) -> Result<()> {
     if !(1..=MAX_RUNS).contains(&args.runs) {
-        bail!("--runs must be from 1 to {MAX_RUNS} (srmr's limit), not {}", args.runs);
+        bail!(
+            "--runs must be from 1 to {MAX_RUNS} (srmr's limit), not {}",
+            args.runs
+        );
     }
     let chosen = AnyController::from_args(&args.controller)?;
     let config = RunConfig::from_args(&args.run, &chosen)?;
@@ -35,7 +38,8 @@ pub fn run(args: &EvalArgs, out: &mut dyn Write) -> Result<()> {
         runs: args.runs,
         order: config.episode.order,
     };
-    let work = 2 * protocol.runs * (protocol.steps as u64).saturating_mul(config.robot.len() as u64);
+    let work =
+        2 * protocol.runs * (protocol.steps as u64).saturating_mul(config.robot.len() as u64);
     let bar = progress::bar(
         protocol.runs,
         "{bar:40} {pos}/{len} test runs, {elapsed} (eta {eta})",

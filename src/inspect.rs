@@ -82,7 +82,10 @@ fn render(name: &str, robot: &Robot, report: &Report) -> String {
         }
         let _ = writeln!(out, "     {}", "==".repeat(width));
     } else {
-        let _ = writeln!(out, "(no picture: the robot spans {width} × {height} cells)");
+        let _ = writeln!(
+            out,
+            "(no picture: the robot spans {width} × {height} cells)"
+        );
     }
     let _ = writeln!(
         out,

@@ -78,10 +78,7 @@ pub fn run(args: &PlayArgs, out: &mut dyn Write) -> Result<()> {
                     .clone()
                     .unwrap_or_else(|| evenly_spaced(episode.steps, 6))
             }),
-            trace: args
-                .trace
-                .is_some()
-                .then(|| Trace::new(outputs.remove(0))),
+            trace: args.trace.is_some().then(|| Trace::new(outputs.remove(0))),
         };
         let result = episode.run(
             &mut robot,
@@ -269,8 +266,10 @@ impl Trace {
     /// The written trace, to be committed with the other outputs.
     fn finish(self) -> Result<Output> {
         match self.error {
-            Some(e) => Err(anyhow::Error::from(e)
-                .context(format!("{}: cannot write the trace", self.file.path().display()))),
+            Some(e) => Err(anyhow::Error::from(e).context(format!(
+                "{}: cannot write the trace",
+                self.file.path().display()
+            ))),
             None => Ok(self.file),
         }
     }

@@ -130,7 +130,10 @@ fn say_missing(out: &mut dyn Write, summary: &ReportSummary) -> Result<()> {
 pub fn report(args: &ReportArgs, out: &mut dyn Write) -> Result<()> {
     let path = args.dir.join("manifest.json");
     if !path.is_file() {
-        bail!("{}:1: not a results directory (no manifest)", path.display());
+        bail!(
+            "{}:1: not a results directory (no manifest)",
+            path.display()
+        );
     }
     let manifest = store::read_manifest(&path)?;
     let scale: Scale = manifest

@@ -37,7 +37,8 @@ pub fn run(args: &TrainArgs, out: &mut dyn Write) -> Result<()> {
         .clone()
         .unwrap_or_else(|| curve_path_for(&args.out));
     check_distinct(&[("--out", &args.out), ("--curve", &curve_path)])?;
-    let (mut policy_out, mut curve_out) = (Output::create(&args.out)?, Output::create(&curve_path)?);
+    let (mut policy_out, mut curve_out) =
+        (Output::create(&args.out)?, Output::create(&curve_path)?);
     if args.check {
         write!(out, "{}", toml::to_string(&config)?)?;
         return Ok(());
@@ -89,7 +90,12 @@ pub fn run(args: &TrainArgs, out: &mut dyn Write) -> Result<()> {
         last.len(),
         last.iter().sum::<f64>() / last.len() as f64
     )?;
-    writeln!(out, "wrote {} and {}", args.out.display(), curve_path.display())?;
+    writeln!(
+        out,
+        "wrote {} and {}",
+        args.out.display(),
+        curve_path.display()
+    )?;
     Ok(())
 }
 

@@ -87,6 +87,12 @@ fn tiny_catalogue_end_to_end_with_threads_not_mattering() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    // Every trial it wrote is the trial it should be.
+    let said = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        !said.contains("skipped") && !said.contains("missing"),
+        "{said}"
+    );
     assert!(reproduce(two.path(), &["--threads", "2"]).status.success());
     assert_eq!(results(one.path()), results(two.path()));
     let report = std::fs::read_to_string(one.path().join("report.md")).unwrap();
@@ -265,12 +271,23 @@ fn walk(dir: &Path) -> Vec<PathBuf> {
 #[test]
 fn ctrl_c_stops_a_sweep_cleanly_and_it_resumes() {
     let full = tempfile::tempdir().unwrap();
-    assert!(reproduce(full.path(), &["fig6", "table2", "--threads", "1"])
-        .status
-        .success());
+    assert!(
+        reproduce(full.path(), &["fig6", "table2", "--threads", "1"])
+            .status
+            .success()
+    );
     let stopped = tempfile::tempdir().unwrap();
     let child = std::process::Command::new(assert_cmd::cargo::cargo_bin("srmr"))
-        .args(["reproduce", "fig6", "table2", "--scale", "tiny", "--quiet", "--threads", "2"])
+        .args([
+            "reproduce",
+            "fig6",
+            "table2",
+            "--scale",
+            "tiny",
+            "--quiet",
+            "--threads",
+            "2",
+        ])
         .args(["--catalogue", catalogue().to_str().unwrap()])
         .args(["--out", stopped.path().to_str().unwrap()])
         .stderr(std::process::Stdio::piped())
@@ -283,14 +300,21 @@ fn ctrl_c_stops_a_sweep_cleanly_and_it_resumes() {
     }
     interrupt(&child);
     let out = child.wait_with_output().unwrap();
-    assert_eq!(out.status.code(), Some(130), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(String::from_utf8_lossy(&out.stderr).contains("interrupted"));
     assert_eq!(temporary_files(stopped.path()), Vec::<PathBuf>::new());
     // Every file left is whole, and the sweep resumes to the same results.
     for p in walk(&trials) {
         serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(&p).unwrap()).unwrap();
     }
-    assert!(reproduce(stopped.path(), &["fig6", "table2"]).status.success());
+    assert!(reproduce(stopped.path(), &["fig6", "table2"])
+        .status
+        .success());
     assert_eq!(results(full.path()), results(stopped.path()));
 }
 
@@ -300,7 +324,14 @@ fn ctrl_c_stops_training_and_keeps_earlier_outputs() {
     let out = dir.path().join("policy.json");
     std::fs::write(&out, "earlier\n").unwrap();
     let child = std::process::Command::new(assert_cmd::cargo::cargo_bin("srmr"))
-        .args(["train", "--quiet", "--episodes", "10000000", "--out", out.to_str().unwrap()])
+        .args([
+            "train",
+            "--quiet",
+            "--episodes",
+            "10000000",
+            "--out",
+            out.to_str().unwrap(),
+        ])
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();

@@ -5,7 +5,9 @@
 
 mod common;
 
-use common::{leftovers, peak_during, root, snapshot, srmr, Counting};
+use common::{
+    catalogue_of, leftovers, peak_during, reproduce_tiny, root, snapshot, srmr, Counting,
+};
 use std::path::Path;
 
 #[global_allocator]
@@ -20,7 +22,16 @@ fn path(p: &Path) -> String {
 /// A trained policy file (`extra` are more train flags).
 fn policy(dir: &Path, name: &str, extra: &[&str]) -> std::path::PathBuf {
     let out = dir.join(name);
-    let mut args = vec!["train", "--quiet", "--modules", "4", "--episodes", "3", "--steps", "5"];
+    let mut args = vec![
+        "train",
+        "--quiet",
+        "--modules",
+        "4",
+        "--episodes",
+        "3",
+        "--steps",
+        "5",
+    ];
     args.extend_from_slice(extra);
     let o = path(&out);
     args.extend(["--out", &o]);
@@ -42,12 +53,14 @@ fn huge_robots_from_flags_are_refused_or_fit() {
     let (ran, peak) = peak_during(|| srmr(&["play", "--modules", "32711", "--steps", "2"]));
     assert_eq!(ran.status, 0, "{}", ran.err);
     assert!(peak < 64 * MB, "{} MB", peak / MB);
-    let (ran, peak) = peak_during(|| {
-        srmr(&["eval", "--modules", "30000", "--runs", "1", "--steps", "2"])
-    });
+    let (ran, peak) =
+        peak_during(|| srmr(&["eval", "--modules", "30000", "--runs", "1", "--steps", "2"]));
     assert_eq!(ran.status, 0, "{}", ran.err);
     assert!(peak < 64 * MB, "{} MB", peak / MB);
-    refused(&["play", "--modules", "2305843009213693952"], "at most 1000000");
+    refused(
+        &["play", "--modules", "2305843009213693952"],
+        "at most 1000000",
+    );
     refused(&["eval", "--modules", "1000001"], "at most 1000000");
 }
 
@@ -61,16 +74,30 @@ fn absurd_counts_are_refused_before_allocating() {
     assert_eq!(ran.status, 2);
     assert!(ran.err.contains("big.toml:2: `modules`"), "{}", ran.err);
     refused(&["reproduce", "--threads", "100000"], "--threads");
-    refused(&["train", "--set", "init_scale=1e308", "--out", &out], "1e308");
     refused(
-        &["train", "--set", "incremental=\"by-module\"", "--set", "stage_episodes=100000000000", "--out", &out],
+        &["train", "--set", "init_scale=1e308", "--out", &out],
+        "1e308",
+    );
+    refused(
+        &[
+            "train",
+            "--set",
+            "incremental=\"by-module\"",
+            "--set",
+            "stage_episodes=100000000000",
+            "--out",
+            &out,
+        ],
         "stage_episodes",
     );
     refused(&["eval", "--runs", "100000000000"], "--runs");
     refused(&["play", "--steps", "1099511627776"], "--steps");
     // A dotted key nested 30,000 deep overflowed the stack.
     let deep = format!("{}b=1", "a.".repeat(30_000));
-    refused(&["train", "--set", &deep, "--out", &out], "no such config key");
+    refused(
+        &["train", "--set", &deep, "--out", &out],
+        "no such config key",
+    );
     assert!(leftovers(dir.path()).is_empty());
 }
 
@@ -87,22 +114,39 @@ fn policy_files_are_checked_and_named() {
         path(&p)
     };
     // `test.steps = 2^40` reached `Vec::with_capacity`.
-    let steps = edit("steps.json", &|v| v["config"]["test"]["steps"] = 1099511627776u64.into());
-    refused(&["eval", "--policy", &steps], "steps.json:1: config: `test.steps`");
+    let steps = edit("steps.json", &|v| {
+        v["config"]["test"]["steps"] = 1099511627776u64.into()
+    });
+    refused(
+        &["eval", "--policy", &steps],
+        "steps.json:1: config: `test.steps`",
+    );
     // `test.steps = 0` was blamed on a --steps flag that was not given.
     let zero = edit("zero.json", &|v| v["config"]["test"]["steps"] = 0.into());
-    refused(&["eval", "--policy", &zero], "zero.json:1: config: `test.steps`");
+    refused(
+        &["eval", "--policy", &zero],
+        "zero.json:1: config: `test.steps`",
+    );
     let short = edit("short.json", &|v| {
-        v["policies"][0]["theta"].as_array_mut().unwrap().truncate(5)
+        v["policies"][0]["theta"]
+            .as_array_mut()
+            .unwrap()
+            .truncate(5)
     });
-    refused(&["eval", "--policy", &short], "short.json:1: policy 0 has 5 parameters");
+    refused(
+        &["eval", "--policy", &short],
+        "short.json:1: policy 0 has 5 parameters",
+    );
     let none = edit("none.json", &|v| v["policies"] = serde_json::json!([]));
     refused(&["rules", &none], "none.json:1: 0 policies");
     // More parameters than any policy has are refused while reading.
     let long = edit("long.json", &|v| {
         v["policies"][0]["theta"] = vec![0.0; 200_000].into()
     });
-    refused(&["eval", "--policy", &long], "long.json:1: not a policy file: more than 131072");
+    refused(
+        &["eval", "--policy", &long],
+        "long.json:1: not a policy file: more than 131072",
+    );
 }
 
 #[test]
@@ -113,11 +157,22 @@ fn rules_refuses_a_distributed_policy_with_too_few_policies() {
         serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
     v["policies"].as_array_mut().unwrap().truncate(2);
     std::fs::write(&file, v.to_string()).unwrap();
-    refused(&["rules", &path(&file)], "d.json:1: 2 policies, but a distributed config of 4 modules has 4");
+    refused(
+        &["rules", &path(&file)],
+        "d.json:1: 2 policies, but a distributed config of 4 modules has 4",
+    );
     // eval and play name the file when the robot does not fit the policies.
     let ok = policy(dir.path(), "e.json", &["--mode", "distributed"]);
     refused(
-        &["eval", "--policy", &path(&ok), "--modules", "6", "--runs", "1"],
+        &[
+            "eval",
+            "--policy",
+            &path(&ok),
+            "--modules",
+            "6",
+            "--runs",
+            "1",
+        ],
         "e.json: the policy file holds 4 distributed policies",
     );
 }
@@ -125,29 +180,11 @@ fn rules_refuses_a_distributed_policy_with_too_few_policies() {
 /// A results directory of a one-experiment catalogue that keeps policies.
 fn results() -> (tempfile::TempDir, std::path::PathBuf) {
     let dir = tempfile::tempdir().unwrap();
-    let catalogue = dir.path().join("catalogue");
-    std::fs::create_dir(&catalogue).unwrap();
-    std::fs::copy(
-        root().join("experiments/paper-results.toml"),
-        catalogue.join("paper-results.toml"),
-    )
-    .unwrap();
-    std::fs::write(
-        catalogue.join("mini.toml"),
+    let catalogue = catalogue_of(
+        dir.path(),
         "id = \"mini\"\ntitle = \"t\"\npaper = \"p\"\nkeep_policies = true\n\n[base]\nmodules = 4\nepisodes = 20\nsteps = 5\n\n[[conditions]]\nname = \"GAPS\"\ntrials = 2\n\n[[tests]]\nname = \"T = 5\"\nsteps = 5\nruns = 2\n",
-    )
-    .unwrap();
-    let out = dir.path().join("out");
-    let ran = srmr(&[
-        "reproduce",
-        "--quiet",
-        "--scale",
-        "tiny",
-        "--catalogue",
-        &path(&catalogue),
-        "--out",
-        &path(&out),
-    ]);
+    );
+    let ran = reproduce_tiny(&catalogue, &dir.path().join("out"));
     assert_eq!(ran.status, 0, "{}", ran.err);
     (dir, catalogue)
 }
@@ -164,13 +201,23 @@ fn trial_files_that_are_not_their_trial_are_skipped_and_named() {
     let mut v: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&trials[0]).unwrap()).unwrap();
     // Each of these panicked `srmr report`.
-    let edits: [(&str, &dyn Fn(&mut serde_json::Value)); 4] = [
-        ("modules = 0", &|v| v["policy"]["config"]["modules"] = 0.into()),
-        ("short theta", &|v| {
-            v["policy"]["policies"][0]["theta"].as_array_mut().unwrap().truncate(3)
+    type Edit<'a> = (&'a str, &'a dyn Fn(&mut serde_json::Value));
+    let edits: [Edit; 4] = [
+        ("modules = 0", &|v| {
+            v["policy"]["config"]["modules"] = 0.into()
         }),
-        ("no policies", &|v| v["policy"]["policies"] = serde_json::json!([])),
-        ("subject modules = 0", &|v| v["subject"]["Learn"]["modules"] = 0.into()),
+        ("short theta", &|v| {
+            v["policy"]["policies"][0]["theta"]
+                .as_array_mut()
+                .unwrap()
+                .truncate(3)
+        }),
+        ("no policies", &|v| {
+            v["policy"]["policies"] = serde_json::json!([])
+        }),
+        ("subject modules = 0", &|v| {
+            v["subject"]["Learn"]["modules"] = 0.into()
+        }),
     ];
     let original = v.clone();
     for (what, edit) in edits {
@@ -179,23 +226,22 @@ fn trial_files_that_are_not_their_trial_are_skipped_and_named() {
         std::fs::write(&trials[0], v.to_string()).unwrap();
         let ran = srmr(&["report", &path(&out), "--catalogue", &path(&catalogue)]);
         assert_eq!(ran.status, 0, "{what}: {}", ran.err);
-        assert!(ran.out.contains("1 trial files were skipped"), "{what}: {}", ran.out);
-        let name = trials[0].file_name().unwrap().to_string_lossy().into_owned();
+        assert!(
+            ran.out.contains("1 trial files were skipped"),
+            "{what}: {}",
+            ran.out
+        );
+        let name = trials[0]
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
         assert!(ran.out.contains(&name), "{what}: {}", ran.out);
         let report = std::fs::read_to_string(out.join("report.md")).unwrap();
         assert!(report.contains("1 trial files were skipped"), "{what}");
     }
     // `reproduce` runs the invalid trial again, and says so.
-    let ran = srmr(&[
-        "reproduce",
-        "--quiet",
-        "--scale",
-        "tiny",
-        "--catalogue",
-        &path(&catalogue),
-        "--out",
-        &path(&out),
-    ]);
+    let ran = reproduce_tiny(&catalogue, &out);
     assert_eq!(ran.status, 0, "{}", ran.err);
     assert!(ran.out.contains("ran again"), "{}", ran.out);
     assert!(!ran.out.contains("skipped"), "{}", ran.out);
@@ -221,28 +267,68 @@ fn a_failing_run_replaces_no_output() {
     let before = snapshot(dir.path());
     // A curve path that is a folder: out.json was replaced, then the run failed.
     refused(
-        &["train", "--episodes", "2", "--out", &path(&out), "--curve", &path(dir.path())],
-        "is a folder",
-    );
-    refused(
-        &["train", "--episodes", "2", "--out", &path(&out), "--curve", &path(&out)],
-        "name the same file",
-    );
-    // A GIF path that is a folder: the trace and SVG were replaced first.
-    refused(
         &[
-            "play", "--steps", "3", "--trace", &path(&trace), "--svg", &path(&svg), "--gif",
+            "train",
+            "--episodes",
+            "2",
+            "--out",
+            &path(&out),
+            "--curve",
             &path(dir.path()),
         ],
         "is a folder",
     );
     refused(
-        &["play", "--trace", &path(&trace), "--shape", &path(&root().join("tests/shapes/floating.shape"))],
+        &[
+            "train",
+            "--episodes",
+            "2",
+            "--out",
+            &path(&out),
+            "--curve",
+            &path(&out),
+        ],
+        "name the same file",
+    );
+    // A GIF path that is a folder: the trace and SVG were replaced first.
+    refused(
+        &[
+            "play",
+            "--steps",
+            "3",
+            "--trace",
+            &path(&trace),
+            "--svg",
+            &path(&svg),
+            "--gif",
+            &path(dir.path()),
+        ],
+        "is a folder",
+    );
+    refused(
+        &[
+            "play",
+            "--trace",
+            &path(&trace),
+            "--shape",
+            &path(&root().join("tests/shapes/floating.shape")),
+        ],
         "floating.shape",
     );
     assert_eq!(snapshot(dir.path()), before);
     // And when all is well, every output is written.
-    let ran = srmr(&["train", "--quiet", "--episodes", "2", "--modules", "3", "--out", &path(&out), "--curve", &path(&curve)]);
+    let ran = srmr(&[
+        "train",
+        "--quiet",
+        "--episodes",
+        "2",
+        "--modules",
+        "3",
+        "--out",
+        &path(&out),
+        "--curve",
+        &path(&curve),
+    ]);
     assert_eq!(ran.status, 0, "{}", ran.err);
     assert_ne!(std::fs::read(&out).unwrap(), b"earlier");
     assert_ne!(std::fs::read(&curve).unwrap(), b"earlier");
@@ -290,7 +376,10 @@ fn oversized_files_are_refused_before_they_are_read() {
     let f = std::fs::File::create(&big).unwrap();
     f.set_len(2 << 20).unwrap();
     let out = path(&dir.path().join("p.json"));
-    refused(&["train", "--config", &path(&big), "--out", &out], "big.toml:1: the file is larger than 1 MiB");
+    refused(
+        &["train", "--config", &path(&big), "--out", &out],
+        "big.toml:1: the file is larger than 1 MiB",
+    );
     let rules = dir.path().join("big.rules");
     std::fs::copy(&big, &rules).unwrap();
     refused(&["play", "--rules", &path(&rules)], "big.rules:1:");

@@ -164,6 +164,34 @@ pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
 }
 
+/// A catalogue in `dir/catalogue` of one experiment (`text`) and the
+/// paper's numbers.
+pub fn catalogue_of(dir: &Path, text: &str) -> PathBuf {
+    let catalogue = dir.join("catalogue");
+    std::fs::create_dir_all(&catalogue).unwrap();
+    std::fs::copy(
+        root().join("experiments/paper-results.toml"),
+        catalogue.join("paper-results.toml"),
+    )
+    .unwrap();
+    std::fs::write(catalogue.join("mini.toml"), text).unwrap();
+    catalogue
+}
+
+/// `srmr reproduce` of `catalogue` at the tiny scale into `out`.
+pub fn reproduce_tiny(catalogue: &Path, out: &Path) -> Ran {
+    srmr(&[
+        "reproduce",
+        "--quiet",
+        "--scale",
+        "tiny",
+        "--catalogue",
+        &catalogue.display().to_string(),
+        "--out",
+        &out.display().to_string(),
+    ])
+}
+
 /// Every file in `dir` (recursively) with its bytes.
 pub fn snapshot(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
     let mut files = Vec::new();

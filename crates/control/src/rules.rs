@@ -88,7 +88,10 @@ impl RuleSet {
 
     /// Reads a rule file.
     pub fn read(path: &Path) -> Result<RuleSet, InputError> {
-        RuleSet::parse(&InputError::read(path, srmr_lattice::limits::MAX_TEXT_BYTES)?, &path.display().to_string())
+        RuleSet::parse(
+            &InputError::read(path, srmr_lattice::limits::MAX_TEXT_BYTES)?,
+            &path.display().to_string(),
+        )
     }
 
     /// Parses rule text; `file` names the source in errors.

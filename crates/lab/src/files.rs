@@ -39,7 +39,10 @@ impl Output {
         let dir = parent(path);
         let refuse = |why: String| StoreError::Refused(path.to_path_buf(), why);
         if !dir.is_dir() {
-            return Err(refuse(format!("the folder {} does not exist", dir.display())));
+            return Err(refuse(format!(
+                "the folder {} does not exist",
+                dir.display()
+            )));
         }
         if path.is_dir() {
             return Err(refuse("is a folder; give a file name".into()));
@@ -110,7 +113,9 @@ impl Output {
             // Abandoned: the process is exiting.
             return Err(io(std::io::Error::other("interrupted")));
         }
-        tmp.into_temp_path().persist(&path).map_err(|e| io(e.error))?;
+        tmp.into_temp_path()
+            .persist(&path)
+            .map_err(|e| io(e.error))?;
         drop(registry);
         Ok(())
     }

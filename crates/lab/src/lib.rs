@@ -22,7 +22,7 @@ pub mod store;
 pub mod sweep;
 
 pub use catalogue::{read_catalogue, Condition, Experiment, Scale, Subject, Test, View};
-pub use store::{Manifest, TrialRecord};
 pub use report::ReportSummary;
 pub use store::TrialProblem;
+pub use store::{Manifest, TrialRecord};
 pub use sweep::{plan, run, Job, RunSummary, Skipped};

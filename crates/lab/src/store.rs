@@ -88,9 +88,8 @@ pub fn read_trial(path: &Path) -> Result<TrialRecord, TrialProblem> {
     }
     let text =
         InputError::read(path, MAX_JSON_BYTES).map_err(|e| TrialProblem::Invalid(e.problem))?;
-    serde_json::from_str(&text).map_err(|e| {
-        TrialProblem::Invalid(format!("line {}: not a trial file: {e}", e.line()))
-    })
+    serde_json::from_str(&text)
+        .map_err(|e| TrialProblem::Invalid(format!("line {}: not a trial file: {e}", e.line())))
 }
 
 /// Digest of an experiment's checked definition at a scale.

@@ -105,7 +105,9 @@ impl Job {
             ));
         }
         match (&record.policy, &self.subject) {
-            (None, _) if self.keep_policy => Err("no policy, and one is kept".into()),
+            (None, Subject::Learn(_)) if self.keep_policy => {
+                Err("no policy, and one is kept".into())
+            }
             (None, _) => Ok(()),
             (Some(_), Subject::Controller { .. }) => Err("a policy for a controller".into()),
             (Some(p), Subject::Learn(config)) => {

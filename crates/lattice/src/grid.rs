@@ -53,7 +53,8 @@ impl Grid {
         // A valid robot of `n` modules never rises above `y = n - 1`.
         let size = |room: i32| {
             let pad = i64::from(MARGIN + 16 + n.min(room));
-            let top = i64::from(max_y).max(i64::from(n - 1).min(i64::from(max_y) + i64::from(room)));
+            let top =
+                i64::from(max_y).max(i64::from(n - 1).min(i64::from(max_y) + i64::from(room)));
             let width = i64::from(max_x) - i64::from(min_x) + 1 + 2 * pad;
             let height = i64::from(GROUND_ROWS) + top + 1 + i64::from(MARGIN);
             (pad, width, height)

@@ -34,7 +34,8 @@ impl InputError {
                 human_bytes(limit)
             ))
         };
-        let file = std::fs::File::open(path).map_err(|e| error(format!("cannot read the file: {e}")))?;
+        let file =
+            std::fs::File::open(path).map_err(|e| error(format!("cannot read the file: {e}")))?;
         let meta = file
             .metadata()
             .map_err(|e| error(format!("cannot read the file: {e}")))?;

@@ -224,8 +224,12 @@ impl Robot {
     /// million modules is fine).
     pub fn cut_modules(&self) -> Vec<bool> {
         let n = self.len();
-        let at: std::collections::HashMap<Cell, usize> =
-            self.cells.iter().enumerate().map(|(i, &c)| (c, i)).collect();
+        let at: std::collections::HashMap<Cell, usize> = self
+            .cells
+            .iter()
+            .enumerate()
+            .map(|(i, &c)| (c, i))
+            .collect();
         const FACES: [(i32, i32); 4] = [(0, 1), (1, 0), (0, -1), (-1, 0)];
         let (mut order, mut low) = (vec![0usize; n], vec![0usize; n]);
         let mut cut = vec![false; n];
@@ -417,7 +421,13 @@ impl Reach for InSet<'_> {
 /// face neighbour, and stops as soon as every other one is reached;
 /// `queue` ends with every module reached but the mover.
 #[inline]
-fn links_faces<R: Reach>(w: usize, i: usize, ring: u8, reach: &mut R, queue: &mut Vec<usize>) -> bool {
+fn links_faces<R: Reach>(
+    w: usize,
+    i: usize,
+    ring: u8,
+    reach: &mut R,
+    queue: &mut Vec<usize>,
+) -> bool {
     let mut found = [0usize; 4];
     let mut count = 0;
     for (b, j) in [(1u8, i + w), (4, i + 1), (16, i - w), (64, i - 1)] {
@@ -508,8 +518,14 @@ mod tests {
         // Unit tests run with a grid limit of 2^16 cells: a row of 9,000
         // fits (9,006 × 7 cells with the margins), one of 10,000 does not.
         assert!(Robot::new(line(9_000)).is_ok());
-        assert!(matches!(Robot::new(line(10_000)), Err(InvalidRobot::TooLarge(_))));
-        assert!(matches!(Robot::block(MAX_MODULES + 1), Err(InvalidRobot::TooMany(_))));
+        assert!(matches!(
+            Robot::new(line(10_000)),
+            Err(InvalidRobot::TooLarge(_))
+        ));
+        assert!(matches!(
+            Robot::block(MAX_MODULES + 1),
+            Err(InvalidRobot::TooMany(_))
+        ));
     }
 
     #[test]
@@ -531,9 +547,18 @@ mod tests {
     fn cut_modules_of_a_ring_and_a_row() {
         let row = Robot::new(line(4)).unwrap();
         assert_eq!(row.cut_modules(), [false, true, true, false]);
-        let ring: Vec<Cell> = [(0, 0), (1, 0), (2, 0), (2, 1), (2, 2), (1, 2), (0, 2), (0, 1)]
-            .map(|(x, y)| Cell::new(x, y))
-            .to_vec();
+        let ring: Vec<Cell> = [
+            (0, 0),
+            (1, 0),
+            (2, 0),
+            (2, 1),
+            (2, 2),
+            (1, 2),
+            (0, 2),
+            (0, 1),
+        ]
+        .map(|(x, y)| Cell::new(x, y))
+        .to_vec();
         assert!(Robot::new(ring).unwrap().cut_modules().iter().all(|c| !c));
     }
 }

@@ -242,7 +242,10 @@ impl LearnConfig {
             if v == 0 {
                 Err(bad(key, "must be at least 1"))
             } else if v > max {
-                Err(bad(key, format!("must be at most {max} (srmr's limit), not {v}")))
+                Err(bad(
+                    key,
+                    format!("must be at most {max} (srmr's limit), not {v}"),
+                ))
             } else {
                 Ok(())
             }
@@ -257,7 +260,10 @@ impl LearnConfig {
                 Ok(())
             } else {
                 let range = if min == 0.0 { "0" } else { "-1e6" };
-                Err(bad(key, format!("must be a number from {range} to 1e6, not {}", short(v))))
+                Err(bad(
+                    key,
+                    format!("must be a number from {range} to 1e6, not {}", short(v)),
+                ))
             }
         };
         magnitude("init_scale", self.init_scale, 0.0)?;

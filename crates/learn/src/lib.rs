@@ -44,12 +44,11 @@ mod stats;
 mod td;
 mod trial;
 
-pub use config::{MAX_EPISODES, MAX_MAGNITUDE, MAX_RUNS};
-pub use policy::MAX_PARAMETERS;
 pub use config::{
     ConfigError, Incremental, Init, LearnConfig, Learner, Mode, ObservationKind, SupportKind,
     TestProtocol,
 };
+pub use config::{MAX_EPISODES, MAX_MAGNITUDE, MAX_RUNS};
 pub use distill::{distill, Distilled, DistilledRule};
 pub use evaluate::{
     is_stuck, mean_sd, test_policies, test_run, test_runs, PolicyController, TestRun,
@@ -57,6 +56,7 @@ pub use evaluate::{
 pub use features::{extended_masks, indicator_masks, standard_masks, Mask};
 pub use file::PolicyFile;
 pub use gaps::{add_trace, Counts, Gaps};
+pub use policy::MAX_PARAMETERS;
 pub use policy::{Policy, Representation};
 pub use sampling::{sample, PolicyCache};
 pub use schedule::Schedule;
