@@ -1,11 +1,12 @@
 //! `srmr rules`: a learned policy distilled into the rules that matter.
 
 use crate::cli::RulesArgs;
+use crate::progress;
 use anyhow::{bail, Result};
 use srmr_draw::{rules_svg, Style};
 use srmr_lab::files::Output;
 use srmr_lattice::Robot;
-use srmr_learn::{distill, PolicyFile, TestProtocol, MAX_RUNS};
+use srmr_learn::{distill_with, PolicyFile, TestProtocol, MAX_RUNS};
 use std::io::Write;
 
 pub fn run(args: &RulesArgs, out: &mut dyn Write) -> Result<()> {
@@ -19,7 +20,11 @@ pub fn run(args: &RulesArgs, out: &mut dyn Write) -> Result<()> {
         runs: args.runs,
         ..file.config.test
     };
-    let distilled = distill(&file, &start, &protocol, args.seed, args.top);
+    let bar = progress::test_runs(protocol.runs, protocol.steps, start.len());
+    let distilled = distill_with(&file, &start, &protocol, args.seed, args.top, &mut || {
+        bar.inc(1)
+    });
+    bar.finish_and_clear();
     if let Some(mut svg) = svg {
         let pictures = srmr_lab::report::rule_pictures(&distilled);
         svg.write(rules_svg(&pictures, &Style::default())?.as_bytes())?;

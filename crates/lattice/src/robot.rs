@@ -24,7 +24,7 @@ pub enum InvalidRobot {
     Floating,
     #[error("{0} modules; srmr holds at most {MAX_MODULES}")]
     TooMany(usize),
-    #[error("the robot's bounding box with its margins needs {0} cells; srmr's grid holds at most {MAX_GRID_CELLS} (2^28)")]
+    #[error("the robot's bounding box with its margins needs {0} cells; srmr's grid holds at most {MAX_GRID_CELLS}")]
     TooLarge(u64),
 }
 

@@ -15,7 +15,7 @@
 //! per pattern and loads back without dead rules.
 
 use crate::config::TestProtocol;
-use crate::evaluate::{mean_sd, test_runs, PolicyController};
+use crate::evaluate::{mean_sd, test_run, PolicyController, TestRun};
 use crate::file::PolicyFile;
 use crate::policy::Policy;
 use crate::space::ObservationSpace;
@@ -121,7 +121,8 @@ impl<C: Controller> Controller for Counting<'_, C> {
 /// [`DistilledRule::policy`]).
 ///
 /// Works for any representation (tabular or log-linear), since it only asks
-/// the policy for `pi(. | o)`. Panics when `file` has no policies, which
+/// the policy for `pi(. | o)`. Panics when `file` has no policies, or
+/// distributed ones that are not one per module of `start`, which
 /// [`PolicyFile::read`] refuses.
 pub fn distill(
     file: &PolicyFile,
@@ -129,6 +130,18 @@ pub fn distill(
     protocol: &TestProtocol,
     seed: u64,
     top: usize,
+) -> Distilled {
+    distill_with(file, start, protocol, seed, top, &mut || {})
+}
+
+/// [`distill`], calling `on_run` after each test run (for progress bars).
+pub fn distill_with(
+    file: &PolicyFile,
+    start: &Robot,
+    protocol: &TestProtocol,
+    seed: u64,
+    top: usize,
+    on_run: &mut dyn FnMut(),
 ) -> Distilled {
     let policies = &file.policies[..];
     let space = policies[0].space;
@@ -138,14 +151,14 @@ pub fn distill(
         counts: policies.iter().map(|p| vec![0; p.space.size()]).collect(),
     };
     let mut greedy = PolicyController::new(policies.to_vec(), true);
-    let runs = test_runs(
-        &mut sampled,
-        &mut greedy,
-        start,
-        protocol,
-        seed,
-        policies.len() > 1,
-    );
+    let permute = policies.len() > 1;
+    let runs: Vec<TestRun> = (0..protocol.runs)
+        .map(|k| {
+            let run = test_run(&mut sampled, &mut greedy, start, protocol, seed, permute, k);
+            on_run();
+            run
+        })
+        .collect();
     let counts = sampled.counts;
 
     let size = counts.iter().map(Vec::len).max().unwrap_or(0);

@@ -49,7 +49,7 @@ pub use config::{
     TestProtocol,
 };
 pub use config::{MAX_EPISODES, MAX_MAGNITUDE, MAX_RUNS};
-pub use distill::{distill, Distilled, DistilledRule};
+pub use distill::{distill, distill_with, Distilled, DistilledRule};
 pub use evaluate::{
     is_stuck, mean_sd, test_policies, test_run, test_runs, PolicyController, TestRun,
 };
