@@ -38,13 +38,7 @@ pub fn run(args: &EvalArgs, out: &mut dyn Write) -> Result<()> {
         runs: args.runs,
         order: config.episode.order,
     };
-    let work =
-        2 * protocol.runs * (protocol.steps as u64).saturating_mul(config.robot.len() as u64);
-    let bar = progress::bar(
-        protocol.runs,
-        "{bar:40} {pos}/{len} test runs, {elapsed} (eta {eta})",
-        work < progress::LONG_RUN,
-    );
+    let bar = progress::test_runs(protocol.runs, protocol.steps, config.robot.len());
     let runs: Vec<TestRun> = (0..protocol.runs)
         .map(|k| {
             let run = test_run(
