@@ -115,6 +115,36 @@ fn tiny_catalogue_end_to_end_with_threads_not_mattering() {
     assert_eq!(results(one.path()), results(two.path()));
 }
 
+/// `srmr reproduce fig6 table2` at the tiny scale into `out`, in the background.
+fn spawn_sweep(out: &Path, threads: &str) -> std::process::Child {
+    std::process::Command::new(assert_cmd::cargo::cargo_bin("srmr"))
+        .args(["reproduce", "fig6", "table2", "--scale", "tiny", "--quiet"])
+        .args([
+            "--threads",
+            threads,
+            "--catalogue",
+            catalogue().to_str().unwrap(),
+        ])
+        .args(["--out", out.to_str().unwrap()])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Waits (a minute at most) until `n` whole trial files are in `out`.
+fn wait_for_trials(out: &Path, n: usize) {
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    let whole = || {
+        walk(&out.join("trials"))
+            .iter()
+            .filter(|p| !p.file_name().unwrap().to_string_lossy().starts_with(".tmp"))
+            .count()
+    };
+    while whole() < n && std::time::Instant::now() < deadline {
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+}
+
 #[test]
 fn a_killed_sweep_resumes_to_the_same_results() {
     let full = tempfile::tempdir().unwrap();
@@ -124,43 +154,9 @@ fn a_killed_sweep_resumes_to_the_same_results() {
             .success()
     );
     let resumed = tempfile::tempdir().unwrap();
-    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("srmr"))
-        .args([
-            "reproduce",
-            "fig6",
-            "table2",
-            "--scale",
-            "tiny",
-            "--quiet",
-            "--threads",
-            "1",
-        ])
-        .args([
-            "--catalogue",
-            catalogue().to_str().unwrap(),
-            "--out",
-            resumed.path().to_str().unwrap(),
-        ])
-        .spawn()
-        .unwrap();
+    let mut child = spawn_sweep(resumed.path(), "1");
     // Kill it once some, but not all, trials are written.
-    let trials = resumed.path().join("trials");
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
-    loop {
-        let n = std::fs::read_dir(&trials)
-            .map(|d| {
-                d.filter(|e| {
-                    e.as_ref()
-                        .is_ok_and(|e| !e.file_name().to_string_lossy().starts_with(".tmp"))
-                })
-                .count()
-            })
-            .unwrap_or(0);
-        if n >= 3 || std::time::Instant::now() > deadline {
-            break;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
+    wait_for_trials(resumed.path(), 3);
     child.kill().unwrap();
     child.wait().unwrap();
     assert!(
@@ -277,27 +273,8 @@ fn ctrl_c_stops_a_sweep_cleanly_and_it_resumes() {
             .success()
     );
     let stopped = tempfile::tempdir().unwrap();
-    let child = std::process::Command::new(assert_cmd::cargo::cargo_bin("srmr"))
-        .args([
-            "reproduce",
-            "fig6",
-            "table2",
-            "--scale",
-            "tiny",
-            "--quiet",
-            "--threads",
-            "2",
-        ])
-        .args(["--catalogue", catalogue().to_str().unwrap()])
-        .args(["--out", stopped.path().to_str().unwrap()])
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    let trials = stopped.path().join("trials");
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
-    while walk(&trials).len() < 3 && std::time::Instant::now() < deadline {
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
+    let child = spawn_sweep(stopped.path(), "2");
+    wait_for_trials(stopped.path(), 3);
     interrupt(&child);
     let out = child.wait_with_output().unwrap();
     assert_eq!(
@@ -309,7 +286,7 @@ fn ctrl_c_stops_a_sweep_cleanly_and_it_resumes() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("interrupted"));
     assert_eq!(temporary_files(stopped.path()), Vec::<PathBuf>::new());
     // Every file left is whole, and the sweep resumes to the same results.
-    for p in walk(&trials) {
+    for p in walk(&stopped.path().join("trials")) {
         serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(&p).unwrap()).unwrap();
     }
     assert!(reproduce(stopped.path(), &["fig6", "table2"])
