@@ -29,19 +29,24 @@ pub fn run(args: &PlayArgs, out: &mut dyn Write) -> Result<()> {
             );
         }
     }
-    // Every step is drawn for --show and --gif, six (or --frames) for --svg.
-    let drawn = if args.show || args.gif.is_some() {
-        episode.steps + 1
-    } else if args.svg.is_some() {
-        args.frames.as_ref().map_or(6, Vec::len)
-    } else {
-        0
+    // Frames are kept of every step for --show and --gif, and of the steps
+    // it draws (six, or --frames) for --svg alone.
+    let drawing = args.show || args.svg.is_some() || args.gif.is_some();
+    let keep = (!args.show && args.gif.is_none()).then(|| {
+        args.frames
+            .clone()
+            .unwrap_or_else(|| evenly_spaced(episode.steps, 6))
+    });
+    let kept = match (drawing, &keep) {
+        (false, _) => 0,
+        (true, None) => episode.steps + 1,
+        (true, Some(steps)) => steps.len(),
     };
-    if drawn.saturating_mul(robot.len()) > MAX_FRAME_CELLS {
+    if kept.saturating_mul(robot.len()) > MAX_FRAME_CELLS {
         bail!(
-            "drawing {drawn} steps of {} modules keeps {} module positions; srmr's limit is {MAX_FRAME_CELLS} (give fewer --steps, or --svg with --frames)",
+            "drawing {kept} steps of {} modules keeps {} module positions; srmr's limit is {MAX_FRAME_CELLS} (give fewer --steps, or --svg with --frames)",
             robot.len(),
-            drawn.saturating_mul(robot.len())
+            kept.saturating_mul(robot.len())
         );
     }
     let named: Vec<(&str, &std::path::Path)> = [
@@ -69,15 +74,10 @@ pub fn run(args: &PlayArgs, out: &mut dyn Write) -> Result<()> {
         "{bar:40} {pos}/{len} steps, {elapsed} (eta {eta})",
         work < LONG_RUN,
     );
-    let watching = args.show || args.svg.is_some() || args.gif.is_some() || args.trace.is_some();
-    let result = if watching {
+    let result = if drawing || args.trace.is_some() {
         let mut watch = Watch {
-            frames: (args.show || args.svg.is_some() || args.gif.is_some()).then(Vec::new),
-            keep: (!args.show && args.gif.is_none()).then(|| {
-                args.frames
-                    .clone()
-                    .unwrap_or_else(|| evenly_spaced(episode.steps, 6))
-            }),
+            frames: drawing.then(Vec::new),
+            keep,
             trace: args.trace.is_some().then(|| Trace::new(outputs.remove(0))),
         };
         let result = episode.run(

@@ -2,8 +2,8 @@
 
 use crate::cli::RunArgs;
 use crate::controller::Chosen;
-use anyhow::{bail, Result};
-use srmr_lattice::limits::{MAX_MODULES, MAX_STEPS};
+use anyhow::{anyhow, bail, Result};
+use srmr_lattice::limits::MAX_STEPS;
 use srmr_lattice::{Episode, Robot, Shape};
 
 /// The validated robot and episode of `--modules/--shape`, `--steps`,
@@ -31,11 +31,9 @@ impl RunConfig {
         };
         let robot = match (&args.shape, args.modules) {
             (Some(path), _) => Shape::read(path)?.into_robot(),
-            (None, Some(0)) => bail!("--modules must be at least 1"),
-            (None, Some(n)) if n > MAX_MODULES => {
-                bail!("--modules {n}: at most {MAX_MODULES} (srmr's limit of modules a robot)")
-            }
-            (None, n) => Robot::block(n.or(learned.map(|c| c.modules)).unwrap_or(15))?,
+            (None, Some(n)) => Robot::block(n).map_err(|e| anyhow!("--modules {n}: {e}"))?,
+            // A policy file's robot, checked when it was read.
+            (None, None) => Robot::block(learned.map_or(15, |c| c.modules))?,
         };
         let order = args
             .order

@@ -5,7 +5,7 @@ use crate::catalogue::{Claim, Condition, Experiment, Subject, Test, View};
 use crate::files::Output;
 use crate::paper::{PaperResults, Reported};
 use crate::store::{trial_path, write_atomic, StoreError, TrialProblem, TrialRecord};
-use crate::sweep::{load as load_trial, subject_key, Job, Skipped, CURVE_BLOCK};
+use crate::sweep::{load as load_trial, Job, Skipped, CURVE_BLOCK};
 use srmr_draw::{
     film_strip_png, film_strip_svg, learning_curves_png, learning_curves_svg, rules_png, rules_svg,
     CurveFigure, DrawError, Frame, Recorder, RulePicture, Series, Style,
@@ -176,7 +176,6 @@ pub fn write(
 }
 
 fn load<'a>(dir: &Path, e: &Experiment, condition: &'a Condition) -> Loaded<'a> {
-    let key = subject_key(&condition.subject);
     let mut loaded = Loaded {
         condition,
         records: Vec::new(),
@@ -184,24 +183,14 @@ fn load<'a>(dir: &Path, e: &Experiment, condition: &'a Condition) -> Loaded<'a> 
         skipped: Vec::new(),
     };
     for trial in 0..condition.trials {
-        let job = Job {
-            key: key.clone(),
-            trial,
-            subject: condition.subject.clone(),
-            tests: e
-                .tests
-                .iter()
-                .map(|t| t.for_subject(&condition.subject))
-                .collect(),
-            keep_policy: e.keep_policies,
-        };
+        let job = Job::of(e, condition, trial);
         match load_trial(dir, &job) {
             Ok(r) => loaded.records.push(r),
             Err(TrialProblem::Missing) => loaded.missing.push(trial),
             Err(TrialProblem::Invalid(reason)) => {
                 loaded.missing.push(trial);
                 loaded.skipped.push(Skipped {
-                    path: trial_path(dir, &key, trial),
+                    path: trial_path(dir, &job.key, trial),
                     reason,
                 });
             }

@@ -5,7 +5,7 @@
 //! its trials. A trial's seed comes from that identity, so results do not
 //! depend on which experiments are run, in what order, or on how many threads.
 
-use crate::catalogue::{Experiment, Subject, Test};
+use crate::catalogue::{Condition, Experiment, Subject, Test};
 use crate::store::{
     fnv1a, read_trial, trial_path, write_atomic, StoreError, TrialProblem, TrialRecord, VERSION,
 };
@@ -13,7 +13,7 @@ use rayon::prelude::*;
 use srmr_control::{builtin, Uniform};
 use srmr_lattice::Robot;
 use srmr_learn::{test_policies, test_runs, train, Mode, PolicyFile, TestProtocol, TestRun};
-use std::collections::BTreeMap;
+use std::collections::btree_map::{BTreeMap, Entry};
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
@@ -32,6 +32,18 @@ pub struct Job {
 }
 
 impl Job {
+    /// Trial `trial` of condition `c` as experiment `e` alone asks for it:
+    /// its tests, and its policy if it keeps policies.
+    pub fn of(e: &Experiment, c: &Condition, trial: u64) -> Job {
+        Job {
+            key: subject_key(&c.subject),
+            trial,
+            subject: c.subject.clone(),
+            tests: e.tests.iter().map(|t| t.for_subject(&c.subject)).collect(),
+            keep_policy: e.keep_policies,
+        }
+    }
+
     pub fn seed(&self) -> u64 {
         fnv1a(format!("{}/{}", self.key, self.trial).as_bytes())
     }
@@ -132,27 +144,28 @@ pub fn subject_key(subject: &Subject) -> String {
     )
 }
 
-/// Every distinct trial of `experiments`, in a fixed order.
+/// Every distinct trial of `experiments`, in a fixed order, with the tests
+/// and policy every experiment that shares it asks for.
 pub fn plan(experiments: &[Experiment]) -> Vec<Job> {
     let mut jobs: BTreeMap<(String, u64), Job> = BTreeMap::new();
     for e in experiments {
         for c in &e.conditions {
-            let key = subject_key(&c.subject);
             for trial in 0..c.trials {
-                let job = jobs.entry((key.clone(), trial)).or_insert_with(|| Job {
-                    key: key.clone(),
-                    trial,
-                    subject: c.subject.clone(),
-                    tests: Vec::new(),
-                    keep_policy: false,
-                });
-                for t in &e.tests {
-                    let t = t.for_subject(&c.subject);
-                    if !job.tests.iter().any(|o| o.key() == t.key()) {
-                        job.tests.push(t);
+                let own = Job::of(e, c, trial);
+                match jobs.entry((own.key.clone(), trial)) {
+                    Entry::Vacant(slot) => {
+                        slot.insert(own);
+                    }
+                    Entry::Occupied(mut slot) => {
+                        let job = slot.get_mut();
+                        for t in own.tests {
+                            if !job.tests.iter().any(|o| o.key() == t.key()) {
+                                job.tests.push(t);
+                            }
+                        }
+                        job.keep_policy |= own.keep_policy;
                     }
                 }
-                job.keep_policy |= e.keep_policies;
             }
         }
     }
@@ -291,8 +304,7 @@ pub fn run(
     pool.install(|| {
         (0..threads.max(1)).into_par_iter().try_for_each(|_| {
             while let Some(&job) = queue.get(next.fetch_add(1, Ordering::Relaxed)) {
-                let problem = load(dir, job).err();
-                if let Some(problem) = problem {
+                if let Err(problem) = load(dir, job) {
                     let path = trial_path(dir, &job.key, job.trial);
                     let record = run_job(job);
                     let json = serde_json::to_string(&record).expect("serializes") + "\n";

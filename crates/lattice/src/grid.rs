@@ -50,27 +50,32 @@ impl Grid {
         let min_x = modules.iter().map(|c| c.x).min().unwrap_or(0);
         let max_x = modules.iter().map(|c| c.x).max().unwrap_or(0);
         let max_y = modules.iter().map(|c| c.y).max().unwrap_or(0);
-        // A valid robot of `n` modules never rises above `y = n - 1`.
-        let size = |room: i32| {
-            let pad = i64::from(MARGIN + 16 + n.min(room));
-            let top =
-                i64::from(max_y).max(i64::from(n - 1).min(i64::from(max_y) + i64::from(room)));
-            let width = i64::from(max_x) - i64::from(min_x) + 1 + 2 * pad;
+        // (pad beyond the bounding box on each side, width, height) with
+        // `room` to move, or the margins alone. A valid robot of `n` modules
+        // never rises above `y = n - 1`.
+        let size = |room: Option<i32>| {
+            let (pad, top) = match room {
+                Some(room) => (
+                    MARGIN + 16 + n.min(room),
+                    i64::from(max_y).max(i64::from(n - 1).min(i64::from(max_y) + i64::from(room))),
+                ),
+                None => (MARGIN, i64::from(max_y)),
+            };
+            let width = i64::from(max_x) - i64::from(min_x) + 1 + 2 * i64::from(pad);
             let height = i64::from(GROUND_ROWS) + top + 1 + i64::from(MARGIN);
             (pad, width, height)
         };
-        let fits = |(_, w, h): (i64, i64, i64)| w * h <= MAX_GRID_CELLS as i64;
-        let (pad, width, height) = [ROOM, 64, 16, -16]
+        let (pad, width, height) = [Some(ROOM), Some(64), Some(16), None]
             .into_iter()
             .map(size)
-            .find(|&s| fits(s))
+            .find(|&(_, w, h)| w * h <= MAX_GRID_CELLS as i64)
             .ok_or_else(|| {
-                let (_, w, h) = size(-16);
+                let (_, w, h) = size(None);
                 TooLarge {
                     cells: (w * h) as u64,
                 }
             })?;
-        let (x0, width, height) = (min_x - pad as i32, width as i32, height as i32);
+        let (x0, width, height) = (min_x - pad, width as i32, height as i32);
         let mut cells = vec![EMPTY; width as usize * height as usize];
         cells[..(width * GROUND_ROWS) as usize].fill(GROUND);
         let mut grid = Grid {

@@ -34,11 +34,9 @@ impl InputError {
                 human_bytes(limit)
             ))
         };
-        let file =
-            std::fs::File::open(path).map_err(|e| error(format!("cannot read the file: {e}")))?;
-        let meta = file
-            .metadata()
-            .map_err(|e| error(format!("cannot read the file: {e}")))?;
+        let cannot = |e: std::io::Error| error(format!("cannot read the file: {e}"));
+        let file = std::fs::File::open(path).map_err(cannot)?;
+        let meta = file.metadata().map_err(cannot)?;
         if meta.is_dir() {
             return Err(error("is a directory, not a file".into()));
         }
@@ -48,7 +46,7 @@ impl InputError {
         let mut bytes = Vec::with_capacity(meta.len() as usize);
         file.take(limit + 1)
             .read_to_end(&mut bytes)
-            .map_err(|e| error(format!("cannot read the file: {e}")))?;
+            .map_err(cannot)?;
         if bytes.len() as u64 > limit {
             return Err(too_large());
         }

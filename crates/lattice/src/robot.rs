@@ -174,27 +174,14 @@ impl Robot {
 
     /// The moves the simulator would execute for this module now (never NOP).
     pub fn executable(&self, module: usize) -> ActionSet {
-        let p = self.cells[module];
-        let i = self.grid.index(p);
-        let ring = self.grid.ring(i);
-        let geometric = MOVES[(p.y == 0) as usize][ring as usize];
-        if geometric.is_empty() {
-            return geometric;
-        }
-        if !RING_LINKS_FACES[ring as usize] {
+        self.executable_given(module, |i, ring| {
             let mut reach = InSet {
                 cells: &self.grid.cells,
                 reached: HashSet::new(),
             };
             let w = self.grid.width as usize;
-            if !links_faces(w, i, ring, &mut reach, &mut Vec::new()) {
-                return ActionSet::EMPTY;
-            }
-        }
-        geometric
-            .iter()
-            .filter(|&a| self.keeps_ground(p, a))
-            .collect()
+            !links_faces(w, i, ring, &mut reach, &mut Vec::new())
+        })
     }
 
     /// [`Robot::executable`] for every module at once, in O(n): the cut
@@ -204,18 +191,24 @@ impl Robot {
     pub fn executable_all(&self) -> Vec<ActionSet> {
         let cut = self.cut_modules();
         (0..self.len())
-            .map(|module| {
-                let p = self.cells[module];
-                let ring = self.grid.ring(self.grid.index(p));
-                let geometric = MOVES[(p.y == 0) as usize][ring as usize];
-                if cut[module] {
-                    return ActionSet::EMPTY;
-                }
-                geometric
-                    .iter()
-                    .filter(|&a| self.keeps_ground(p, a))
-                    .collect()
-            })
+            .map(|module| self.executable_given(module, |_, _| cut[module]))
+            .collect()
+    }
+
+    /// The geometric moves that keep a module on the ground, unless the
+    /// module is a cut module: `is_cut(grid index, ring)` is asked only
+    /// when some move is possible and the ring cannot settle it.
+    fn executable_given(&self, module: usize, is_cut: impl FnOnce(usize, u8) -> bool) -> ActionSet {
+        let p = self.cells[module];
+        let i = self.grid.index(p);
+        let ring = self.grid.ring(i);
+        let geometric = MOVES[(p.y == 0) as usize][ring as usize];
+        if geometric.is_empty() || !RING_LINKS_FACES[ring as usize] && is_cut(i, ring) {
+            return ActionSet::EMPTY;
+        }
+        geometric
+            .iter()
+            .filter(|&a| self.keeps_ground(p, a))
             .collect()
     }
 

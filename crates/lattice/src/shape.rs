@@ -32,7 +32,7 @@ impl Shape {
     }
 
     /// Parses shape text; `file` names the source in errors. At most
-    /// [`MAX_MODULES`] modules, counted before any is stored.
+    /// [`MAX_MODULES`] modules: one more is refused before it is stored.
     pub fn parse(text: &str, file: &str) -> Result<Shape, ShapeError> {
         let error = |line: usize, problem: String| InputError::new(file, line, problem);
         let lines = || text.lines().map(|l| l.strip_suffix('\r').unwrap_or(l));
@@ -44,19 +44,19 @@ impl Shape {
         else {
             return Err(error(1, "no modules: the file has no `#`".into()));
         };
-        let mut modules = 0usize;
+        // Cells with the line each came from, bottom row first, West to East.
+        let mut found: Vec<(Cell, usize)> = Vec::new();
         for (row, line) in lines().enumerate().take(bottom + 1) {
+            let y = (bottom - row) as i32;
             for (x, ch) in line.chars().enumerate() {
                 match ch {
-                    '#' => {
-                        modules += 1;
-                        if modules > MAX_MODULES {
-                            return Err(error(
-                                row + 1,
-                                format!("more than {MAX_MODULES} modules, the most srmr holds"),
-                            ));
-                        }
+                    '#' if found.len() == MAX_MODULES => {
+                        return Err(error(
+                            row + 1,
+                            format!("more than {MAX_MODULES} modules, the most srmr holds"),
+                        ))
                     }
+                    '#' => found.push((Cell::new(x as i32, y), row + 1)),
                     '.' | ' ' => {}
                     other => {
                         return Err(error(
@@ -67,16 +67,6 @@ impl Shape {
                             ),
                         ))
                     }
-                }
-            }
-        }
-        // Cells with the line each came from, bottom row first, West to East.
-        let mut found: Vec<(Cell, usize)> = Vec::with_capacity(modules);
-        for (row, line) in lines().enumerate().take(bottom + 1) {
-            let y = (bottom - row) as i32;
-            for (x, ch) in line.chars().enumerate() {
-                if ch == '#' {
-                    found.push((Cell::new(x as i32, y), row + 1));
                 }
             }
         }

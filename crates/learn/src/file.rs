@@ -67,10 +67,7 @@ impl PolicyFile {
             return Err(format!(
                 "{} policies, but a {} config of {} modules has {expected}",
                 self.policies.len(),
-                serde_json::to_value(self.config.mode)
-                    .ok()
-                    .and_then(|v| v.as_str().map(String::from))
-                    .unwrap_or_default(),
+                name(&self.config.mode),
                 self.config.modules
             ));
         }
@@ -87,10 +84,7 @@ impl PolicyFile {
                 return Err(format!(
                     "policy {k}: a {} representation for learner {}",
                     if loglinear { "tabular" } else { "log-linear" },
-                    serde_json::to_value(self.config.learner)
-                        .ok()
-                        .and_then(|v| v.as_str().map(String::from))
-                        .unwrap_or_default()
+                    name(&self.config.learner)
                 ));
             }
             let needed = match &p.representation {
@@ -117,4 +111,12 @@ impl PolicyFile {
     pub fn to_json(&self) -> String {
         serde_json::to_string(self).expect("policies serialize") + "\n"
     }
+}
+
+/// A config value's name as the files spell it (`distributed`, `q-learning`).
+fn name<T: Serialize>(value: &T) -> String {
+    serde_json::to_value(value)
+        .ok()
+        .and_then(|v| v.as_str().map(String::from))
+        .unwrap_or_default()
 }
