@@ -31,6 +31,7 @@ pub fn load(path: Option<&Path>, overrides: &[(String, String)]) -> Result<Learn
             .unwrap_or_else(|| Value::String(value.clone()));
         set(&mut table, key, parsed);
     }
+    srmr_learn::complete_schedules(&mut table);
     let config: LearnConfig =
         Value::Table(table.clone())
             .try_into()

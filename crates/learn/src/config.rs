@@ -180,6 +180,30 @@ impl Default for LearnConfig {
     }
 }
 
+/// Completes `alpha` and `beta` tables given in part (`--set
+/// alpha.start=0.003`) with the other fields of the schedule the config
+/// would have by default, so that a partial override keeps the default end
+/// and ramp. A table that does not read as a config is left as it is (its
+/// error is reported when it is read).
+pub fn complete_schedules(table: &mut toml::Table) {
+    let mut rest = table.clone();
+    rest.remove("alpha");
+    rest.remove("beta");
+    let Ok(config) = toml::Value::Table(rest).try_into::<LearnConfig>() else {
+        return;
+    };
+    let (alpha, beta) = config.default_schedules();
+    for (key, default) in [("alpha", alpha), ("beta", beta)] {
+        if let Some(toml::Value::Table(t)) = table.get_mut(key) {
+            t.entry("start")
+                .or_insert(toml::Value::Float(default.start));
+            t.entry("end").or_insert(toml::Value::Float(default.end));
+            t.entry("episodes")
+                .or_insert(toml::Value::Integer(default.episodes as i64));
+        }
+    }
+}
+
 /// A config value that cannot be used: which key, and why.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ConfigError {
@@ -213,7 +237,7 @@ fn bad(key: &str, problem: impl Into<String>) -> ConfigError {
 
 impl LearnConfig {
     /// The schedules the paper uses for this learner and mode.
-    fn default_schedules(&self) -> (Schedule, Schedule) {
+    pub fn default_schedules(&self) -> (Schedule, Schedule) {
         let ramp = if self.mode == Mode::Distributed {
             7_000
         } else {
@@ -226,6 +250,42 @@ impl LearnConfig {
                 Schedule::paper_alpha(ramp)
             };
         (alpha, Schedule::paper_beta(ramp))
+    }
+
+    /// This config with `key` (dotted, as `test.steps`) set to `value` and
+    /// checked again. A table given for a table key (a schedule) changes
+    /// only the fields it names.
+    pub fn with(&self, key: &str, value: &toml::Value) -> Result<LearnConfig, ConfigError> {
+        let mut table = toml::Table::try_from(self).map_err(|e| bad(key, e.to_string()))?;
+        let mut path = key.split('.').peekable();
+        let mut at = &mut table;
+        loop {
+            let part = path.next().unwrap_or_default();
+            let known = at.contains_key(part) || (part == "alpha" || part == "beta");
+            if part.is_empty() || !known {
+                return Err(bad(key, "no such config key"));
+            }
+            if path.peek().is_none() {
+                match (at.get_mut(part), value) {
+                    (Some(toml::Value::Table(old)), toml::Value::Table(new)) => {
+                        old.extend(new.clone())
+                    }
+                    _ => {
+                        at.insert(part.to_string(), value.clone());
+                    }
+                }
+                break;
+            }
+            at = match at.get_mut(part) {
+                Some(toml::Value::Table(t)) => t,
+                _ => return Err(bad(key, "no such config key")),
+            };
+        }
+        complete_schedules(&mut table);
+        let config: LearnConfig = toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| bad(key, e.message().trim().to_string()))?;
+        config.resolve()
     }
 
     /// Fills in the default schedules and checks every value.
@@ -389,6 +449,29 @@ impl LearnConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn with_sets_one_key_and_keeps_the_rest() {
+        let base = LearnConfig::default().resolve().unwrap();
+        let c = base
+            .with("alpha.start", &toml::Value::Float(0.003))
+            .unwrap();
+        assert_eq!(c.alpha, Some(Schedule::new(0.003, 0.001, 1_500)));
+        let c = base.with("test.steps", &toml::Value::Integer(100)).unwrap();
+        assert_eq!((c.test.steps, c.test.runs), (100, 10));
+        let c = base.with("prescreen", &toml::Value::Boolean(true)).unwrap();
+        assert!(c.prescreen && c.modules == 15);
+        for (key, value) in [
+            ("alpha.begin", toml::Value::Float(1.0)),
+            ("nope", toml::Value::Integer(1)),
+            ("modules.x", toml::Value::Integer(1)),
+            ("modules", toml::Value::String("many".into())),
+            ("modules", toml::Value::Integer(0)),
+        ] {
+            let e = base.with(key, &value).unwrap_err();
+            assert!(!e.problem.is_empty(), "{key}: {e}");
+        }
+    }
 
     #[test]
     fn paper_defaults() {

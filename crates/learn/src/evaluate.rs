@@ -8,7 +8,8 @@ use serde::{Deserialize, Serialize};
 use srmr_lattice::{stream, Action, Cell, Controller, Episode, Observer, Robot, Turn};
 
 /// One test run.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TestRun {
     pub reward: f64,
     /// The centre of mass advanced less than 0.5 cells over the last
@@ -17,7 +18,26 @@ pub struct TestRun {
     /// Under the greedy policy the robot reached a configuration where no
     /// module's chosen move executes.
     pub frozen: bool,
+    /// The shape criterion (`docs/stuck.md`): the same run, continued to
+    /// `4T` steps, ends in a configuration (the set of occupied cells) it
+    /// was already in at step `3T` or earlier: over at least `T` steps it
+    /// went nowhere and came back.
+    pub recurrent: bool,
+    /// How far the centre of mass advanced over the last `w` of the `T`
+    /// steps, for each window `w` of [`advance_windows`]: `stuck` is
+    /// `advances[1] < 0.5`, and other progress criteria can be read off.
+    pub advances: [f64; 4],
 }
+
+/// The windows of [`TestRun::advances`] for a run of `steps` steps:
+/// `max(5, T/10)`, `max(10, T/5)` (SPEC section 9's), `max(25, T/2)` and
+/// `T`, each at most `T`.
+pub fn advance_windows(steps: usize) -> [usize; 4] {
+    [(5, 10), (10, 5), (25, 2), (1, 1)].map(|(least, part)| (steps / part).max(least).min(steps))
+}
+
+/// How much longer than `T` the shape criterion's run is.
+pub const RECURRENCE_FACTOR: usize = 4;
 
 /// Runs policies (one shared, or one per module) by sampling, or greedily.
 #[derive(Clone, Debug)]
@@ -66,16 +86,49 @@ impl Controller for PolicyController {
     }
 }
 
-/// Centre of mass after every step.
-struct Progress(Vec<f64>);
+/// Centre of mass and the configuration's hash after every step.
+#[derive(Default)]
+struct Progress {
+    centroids: Vec<f64>,
+    shapes: Vec<u64>,
+}
+
+impl Progress {
+    fn record(&mut self, robot: &Robot) {
+        self.centroids.push(robot.centroid_x());
+        self.shapes.push(shape_hash(robot));
+    }
+}
 
 impl Observer for Progress {
     fn start(&mut self, robot: &Robot) {
-        self.0.push(robot.centroid_x());
+        self.record(robot);
     }
     fn step_end(&mut self, _t: usize, robot: &Robot) {
-        self.0.push(robot.centroid_x());
+        self.record(robot);
     }
+}
+
+/// A hash of the set of occupied cells, whichever module is where: a sum
+/// of mixed cell coordinates (splitmix64's finalizer), so order does not matter.
+fn shape_hash(robot: &Robot) -> u64 {
+    robot.cells().iter().fold(0u64, |h, c| {
+        let mut z =
+            ((c.x as u32 as u64) << 32 | c.y as u32 as u64).wrapping_add(0x9e3779b97f4a7c15);
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
+        h.wrapping_add(z ^ (z >> 31))
+    })
+}
+
+/// Whether the last configuration of `shapes` (steps `0..=L`) was already
+/// there at step `L - T` or earlier, where `L = RECURRENCE_FACTOR * T`.
+pub fn is_recurrent(shapes: &[u64], steps: usize) -> bool {
+    let Some((last, before)) = shapes.split_last() else {
+        return false;
+    };
+    let horizon = before.len().saturating_sub(steps.saturating_sub(1));
+    before[..horizon].contains(last)
 }
 
 /// Whether some step passed with no move executed.
@@ -99,7 +152,7 @@ impl Observer for Stall {
 /// `max(10, T/5)` steps (all of them, for shorter runs).
 pub fn is_stuck(centroids: &[f64]) -> bool {
     let steps = centroids.len() - 1;
-    let window = (steps / 5).max(10).min(steps);
+    let window = advance_windows(steps)[1];
     centroids[steps] - centroids[steps - window] < 0.5
 }
 
@@ -138,10 +191,26 @@ pub fn test_run<S: Controller, G: Controller>(
     if permute {
         robot.shuffle_modules(&mut rng);
     }
-    let mut progress = Progress(Vec::with_capacity(protocol.steps + 1));
+    let mut progress = Progress::default();
     let reward = episode
         .run(&mut robot, sampled, &mut rng, &mut progress)
         .reward();
+    let stuck = is_stuck(&progress.centroids);
+    let advances = advance_windows(protocol.steps).map(|w| {
+        let c = &progress.centroids;
+        c[c.len() - 1] - c[c.len() - 1 - w]
+    });
+    progress.centroids = Vec::new();
+    // The same run goes on (same robot, same stream) for the shape criterion.
+    let mut more = Progress::default();
+    Episode {
+        steps: (RECURRENCE_FACTOR - 1) * protocol.steps,
+        ..episode
+    }
+    .run(&mut robot, sampled, &mut rng, &mut more);
+    let mut shapes = progress.shapes;
+    shapes.extend_from_slice(&more.shapes[1..]);
+    let recurrent = is_recurrent(&shapes, protocol.steps);
     let mut rng = stream(seed, 2 * k + 1);
     let mut robot = start.clone();
     if permute {
@@ -151,8 +220,10 @@ pub fn test_run<S: Controller, G: Controller>(
     episode.run(&mut robot, greedy, &mut rng, &mut stall);
     TestRun {
         reward,
-        stuck: is_stuck(&progress.0),
+        stuck,
         frozen: stall.frozen,
+        recurrent,
+        advances,
     }
 }
 
@@ -194,5 +265,27 @@ mod tests {
         }
         assert!(is_stuck(&c));
         assert!(is_stuck(&[0.0, 0.0, 0.1]));
+    }
+
+    #[test]
+    fn recurrent_means_back_where_it_was_at_least_t_steps_ago() {
+        // T = 2, L = 8: the last shape must be among steps 0..=6.
+        let moving: Vec<u64> = (0..=8).collect();
+        assert!(!is_recurrent(&moving, 2));
+        let mut back = moving.clone();
+        back[8] = 6;
+        assert!(is_recurrent(&back, 2));
+        back[8] = 7; // one step ago: not T steps
+        assert!(!is_recurrent(&back, 2));
+        assert!(is_recurrent(&[5; 9], 2));
+    }
+
+    #[test]
+    fn shape_hash_ignores_which_module_is_where() {
+        let a = Robot::block(6).unwrap();
+        let mut b = a.clone();
+        b.shuffle_modules(&mut stream(3, 0));
+        assert_eq!(shape_hash(&a), shape_hash(&b));
+        assert_ne!(shape_hash(&a), shape_hash(&Robot::block(7).unwrap()));
     }
 }

@@ -44,14 +44,15 @@ mod stats;
 mod td;
 mod trial;
 
+pub use config::{complete_schedules, MAX_EPISODES, MAX_MAGNITUDE, MAX_RUNS};
 pub use config::{
     ConfigError, Incremental, Init, LearnConfig, Learner, Mode, ObservationKind, SupportKind,
     TestProtocol,
 };
-pub use config::{MAX_EPISODES, MAX_MAGNITUDE, MAX_RUNS};
 pub use distill::{distill, distill_with, Distilled, DistilledRule};
 pub use evaluate::{
-    is_stuck, mean_sd, test_policies, test_run, test_runs, PolicyController, TestRun,
+    advance_windows, is_recurrent, is_stuck, mean_sd, test_policies, test_run, test_runs,
+    PolicyController, TestRun,
 };
 pub use features::{extended_masks, indicator_masks, standard_masks, Mask};
 pub use file::PolicyFile;
