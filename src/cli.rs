@@ -45,6 +45,9 @@ pub enum Command {
     Reproduce(ReproduceArgs),
     /// Build the report from the trials in a results directory.
     Report(ReportArgs),
+    /// Sensitivity sweep: train with config keys set to each value of a grid,
+    /// several trials per point, and write a table and plot per key.
+    Sweep(SweepArgs),
 }
 
 #[derive(Args, Debug)]
@@ -209,6 +212,37 @@ pub struct ReproduceArgs {
     /// The experiment catalogue.
     #[arg(long, value_name = "DIR", default_value = "experiments")]
     pub catalogue: PathBuf,
+    /// Also run the pilots that choose the tuned step sizes (`tuning.toml`).
+    #[arg(long)]
+    pub pilot: bool,
+    /// Also run every experiment's sensitivity sweeps (`[[sweep]]`).
+    #[arg(long)]
+    pub sweeps: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct SweepArgs {
+    /// A TOML config (as for `srmr train`); every key optional.
+    pub config: Option<PathBuf>,
+    /// A config key and its values, e.g. `--grid alpha.start=0.003,0.01,0.03`
+    /// (TOML values; several `--grid`s sweep their product, the first on the x axis).
+    #[arg(long = "grid", value_name = "KEY=V1,V2,...", required = true)]
+    pub grid: Vec<String>,
+    /// Trials per grid point, at most 10,000.
+    #[arg(long, value_name = "K", default_value_t = 3)]
+    pub trials: u64,
+    /// Results directory (resumable, like `reproduce`'s).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Trials run in parallel, at most 256 [default: the number of cores].
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// Run only every N-th trial starting at I (0 <= I < N), e.g. `--shard 0/4`.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,

@@ -21,6 +21,7 @@ mod progress;
 mod reproduce;
 mod rules;
 mod run;
+mod sweep;
 mod train;
 
 pub use cli::Cli;
@@ -58,6 +59,7 @@ where
         cli::Command::Rules(args) => rules::run(args, out),
         cli::Command::Reproduce(args) => reproduce::run(args, out),
         cli::Command::Report(args) => reproduce::report(args, out),
+        cli::Command::Sweep(args) => sweep::run(args, out),
     };
     match result.and_then(|()| out.flush().map_err(anyhow::Error::from)) {
         Ok(()) => 0,

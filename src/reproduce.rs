@@ -7,7 +7,8 @@ use crate::progress;
 use anyhow::{anyhow, bail, Context, Result};
 use srmr_lab::paper::PaperResults;
 use srmr_lab::{
-    plan, read_catalogue, report, run as run_jobs, store, Experiment, ReportSummary, Scale,
+    pilot_jobs, plan, read_catalogue, report, run as run_jobs, store, tuning, Experiment, Job,
+    ReportSummary, Scale, Tuning,
 };
 use srmr_lattice::limits::MAX_TEXT_BYTES;
 use srmr_lattice::InputError;
@@ -36,7 +37,7 @@ fn select(all: Vec<Experiment>, ids: &[String]) -> Result<Vec<Experiment>> {
     Ok(all.into_iter().filter(|e| ids.contains(&e.id)).collect())
 }
 
-fn parse_shard(s: &str) -> Result<(usize, usize)> {
+pub fn parse_shard(s: &str) -> Result<(usize, usize)> {
     let bad = || anyhow!("--shard {s}: expected I/N with 0 <= I < N");
     let (i, n) = s.split_once('/').ok_or_else(bad)?;
     let (i, n): (usize, usize) = (
@@ -49,64 +50,111 @@ fn parse_shard(s: &str) -> Result<(usize, usize)> {
     Ok((i, n))
 }
 
+/// `--threads` checked, or the number of cores.
+pub fn threads(n: Option<usize>) -> Result<usize> {
+    match n {
+        Some(n) if !(1..=MAX_THREADS).contains(&n) => {
+            bail!("--threads must be from 1 to {MAX_THREADS}, not {n}")
+        }
+        Some(n) => Ok(n),
+        None => Ok(std::thread::available_parallelism().map_or(1, |n| n.get())),
+    }
+}
+
 pub fn run(args: &ReproduceArgs, out: &mut dyn Write) -> Result<()> {
     let scale: Scale = args
         .scale
         .parse()
         .map_err(|e: String| anyhow!("--scale: {e}"))?;
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
-    let threads = match args.threads {
-        Some(n) if !(1..=MAX_THREADS).contains(&n) => {
-            bail!("--threads must be from 1 to {MAX_THREADS}, not {n}")
-        }
-        Some(n) => n,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
+    let threads = threads(args.threads)?;
     let experiments = select(read_catalogue(&args.catalogue, scale)?, &args.ids)?;
+    let tunings = tuning::read(&args.catalogue.join("tuning.toml"), scale)?;
     let paper = paper_results(&args.catalogue)?;
     let dir = args
         .out
         .clone()
         .unwrap_or_else(|| Path::new("results").join(scale.to_string()));
-    std::fs::create_dir_all(&dir)
-        .with_context(|| format!("{}: cannot create the results directory", dir.display()))?;
-    store::open(&dir, scale, &experiments)?;
-    let mut jobs = plan(&experiments);
-    if let Some((i, n)) = shard {
-        jobs = jobs
-            .into_iter()
-            .enumerate()
-            .filter(|(k, _)| k % n == i)
-            .map(|(_, j)| j)
-            .collect();
+    let mut jobs = plan(&experiments, args.sweeps);
+    if args.pilot {
+        jobs.extend(pilot_jobs(&tunings));
     }
-    let bar = progress::bar(
-        jobs.len() as u64,
-        "{bar:40} {pos}/{len} trials of {msg}, {elapsed} (eta {eta})",
-        args.quiet,
-    );
-    bar.set_message(format!("{} experiments", experiments.len()));
-    let started = std::time::Instant::now();
-    let summary = run_jobs(&dir, &jobs, threads, &|_| bar.inc(1))?;
-    bar.finish_and_clear();
-    for s in &summary.replaced {
-        writeln!(out, "ran again: {}: {}", s.path.display(), s.reason)?;
+    let sweep = Sweep {
+        dir: &dir,
+        scale,
+        experiments: &experiments,
+        jobs,
+        shard,
+        threads,
+        quiet: args.quiet,
+    };
+    sweep.run(out, &paper, &tunings)
+}
+
+/// Trials to run into a results directory, and the report to write after.
+pub struct Sweep<'a> {
+    pub dir: &'a Path,
+    pub scale: Scale,
+    pub experiments: &'a [Experiment],
+    pub jobs: Vec<Job>,
+    pub shard: Option<(usize, usize)>,
+    pub threads: usize,
+    pub quiet: bool,
+}
+
+impl Sweep<'_> {
+    /// Opens the directory (refusing one made by another definition), runs
+    /// this shard's trials not yet there, and writes the report.
+    pub fn run(self, out: &mut dyn Write, paper: &PaperResults, tunings: &[Tuning]) -> Result<()> {
+        let dir = self.dir;
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("{}: cannot create the results directory", dir.display()))?;
+        store::open(dir, self.scale, self.experiments)?;
+        let mut jobs = self.jobs;
+        if let Some((i, n)) = self.shard {
+            jobs = jobs
+                .into_iter()
+                .enumerate()
+                .filter(|(k, _)| k % n == i)
+                .map(|(_, j)| j)
+                .collect();
+        }
+        let bar = progress::bar(
+            jobs.len() as u64,
+            "{bar:40} {pos}/{len} trials of {msg}, {elapsed} (eta {eta})",
+            self.quiet,
+        );
+        bar.set_message(format!("{} experiments", self.experiments.len()));
+        let started = std::time::Instant::now();
+        let summary = run_jobs(dir, &jobs, self.threads, &|_| bar.inc(1))?;
+        bar.finish_and_clear();
+        for s in &summary.replaced {
+            writeln!(out, "ran again: {}: {}", s.path.display(), s.reason)?;
+        }
+        let written = report::write(dir, self.experiments, paper, tunings)?;
+        writeln!(
+            out,
+            "{} trials run, {} already there ({} experiments, scale {}) in {:.1} s on {} threads; report: {}",
+            summary.ran,
+            jobs.len() - summary.ran,
+            self.experiments.len(),
+            self.scale,
+            started.elapsed().as_secs_f64(),
+            self.threads,
+            dir.join("report.md").display()
+        )?;
+        say_missing(out, &written)
     }
-    let written = report::write(&dir, &experiments, &paper)?;
-    writeln!(
-        out,
-        "{} trials run, {} already there ({} experiments, scale {scale}) in {:.1} s on {threads} threads; report: {}",
-        summary.ran,
-        jobs.len() - summary.ran,
-        experiments.len(),
-        started.elapsed().as_secs_f64(),
-        dir.join("report.md").display()
-    )?;
-    say_missing(out, &written)
 }
 
 /// What the report could not use.
 fn say_missing(out: &mut dyn Write, summary: &ReportSummary) -> Result<()> {
+    for p in &summary.pilots_differ {
+        writeln!(
+            out,
+            "{p} (a pilot at another scale, or tuning.toml to update: see the report)"
+        )?;
+    }
     if !summary.skipped.is_empty() {
         writeln!(
             out,
@@ -140,11 +188,24 @@ pub fn report(args: &ReportArgs, out: &mut dyn Write) -> Result<()> {
         .scale
         .parse()
         .map_err(|e: String| anyhow!("{}: {e}", path.display()))?;
+    // A directory made by `srmr sweep` carries its own one-experiment catalogue.
+    if let Some(experiment) = crate::sweep::read(&args.dir)? {
+        store::open(&args.dir, scale, std::slice::from_ref(&experiment))?;
+        let written = report::write(&args.dir, &[experiment], &PaperResults::none(), &[])?;
+        writeln!(out, "report: {}", args.dir.join("report.md").display())?;
+        return say_missing(out, &written);
+    }
     let ids: Vec<String> = manifest.experiments.keys().cloned().collect();
     let all = read_catalogue(&args.catalogue, scale)?;
     let experiments: Vec<Experiment> = all.into_iter().filter(|e| ids.contains(&e.id)).collect();
+    let tunings = tuning::read(&args.catalogue.join("tuning.toml"), scale)?;
     store::open(&args.dir, scale, &experiments)?;
-    let written = report::write(&args.dir, &experiments, &paper_results(&args.catalogue)?)?;
+    let written = report::write(
+        &args.dir,
+        &experiments,
+        &paper_results(&args.catalogue)?,
+        &tunings,
+    )?;
     writeln!(out, "report: {}", args.dir.join("report.md").display())?;
     say_missing(out, &written)
 }

@@ -290,6 +290,31 @@ pub fn command_line() -> impl Strategy<Value = Vec<Arg>> {
         ]
         .concat()
     });
+    // Always cheap points: the first grids set few episodes and steps.
+    let sweep = (
+        input(Kind::Config),
+        some_of(vec![
+            flag("--grid", override_flag(cheap_numbers()).prop_map(Arg::Text)).boxed(),
+            flag("--trials", count(2, srmr_lab::catalogue::MAX_TRIALS)).boxed(),
+            flag("--threads", count(2, srmr::MAX_THREADS as u64)).boxed(),
+            flag("--shard", text_arg(&["0/2", "1/2", "2/2", "a/b"])).boxed(),
+        ]),
+        prop_oneof![
+            Just(Arg::Output("sweep")),
+            Just(Arg::Results),
+            Just(Arg::Folder)
+        ],
+    )
+        .prop_map(|(c, a, out)| {
+            [
+                vec![Arg::Text("sweep".into()), c, Arg::Text("--quiet".into())],
+                vec![Arg::Text("--grid".into()), Arg::Text("episodes=2,3".into())],
+                vec![Arg::Text("--grid".into()), Arg::Text("steps=4".into())],
+                vec![Arg::Text("--out".into()), out],
+                a,
+            ]
+            .concat()
+        });
     let report = prop_oneof![
         Just(vec![
             Arg::Text("report".into()),
@@ -320,6 +345,7 @@ pub fn command_line() -> impl Strategy<Value = Vec<Arg>> {
         2 => inspect,
         3 => rules,
         1 => reproduce,
+        1 => sweep,
         1 => report,
         1 => odd,
     ]

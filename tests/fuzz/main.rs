@@ -138,9 +138,24 @@ proptest! {
         case(&format!("experiment at {scale} {input:?}"), || {
             match Experiment::parse(&input, "fuzz.toml", scale) {
                 Ok(e) => {
-                    let jobs = plan(std::slice::from_ref(&e));
+                    let jobs = plan(std::slice::from_ref(&e), true);
                     let _ = jobs.iter().map(|j| j.cost()).max();
                     let _ = store::digest(&e);
+                }
+                Err(e) => prop_assert!(names_the_line(&e.to_string(), "fuzz.toml"), "{}", e),
+            }
+            Ok::<(), TestCaseError>(())
+        })?;
+    }
+
+    #[test]
+    fn tuning_files(bytes in mutated(&seeds().tunings), scale in 0..3usize) {
+        let input = text(&bytes);
+        let scale = [Scale::Tiny, Scale::Quick, Scale::Paper][scale];
+        case(&format!("tuning at {scale} {input:?}"), || {
+            match srmr_lab::tuning::parse(&input, "fuzz.toml", scale) {
+                Ok(tunings) => {
+                    let _ = srmr_lab::pilot_jobs(&tunings).iter().map(|j| j.seed()).max();
                 }
                 Err(e) => prop_assert!(names_the_line(&e.to_string(), "fuzz.toml"), "{}", e),
             }
@@ -191,13 +206,13 @@ proptest! {
             let paper = PaperResults::parse(&text(&s.paper[0])).unwrap();
             match store::open(&results, Scale::Tiny, &experiments) {
                 Ok(_) => {
-                    let jobs = plan(&experiments);
+                    let jobs = plan(&experiments, true);
                     let valid = jobs.iter().all(|j| srmr_lab::sweep::load(&results, j).is_ok());
                     // The report is written from what is accepted, and names
                     // what it skipped (drawn for every accepted mutant, and
                     // now and then for a refused one: drawing is slow).
                     if valid || always_report {
-                        let summary = report::write(&results, &experiments, &paper).unwrap();
+                        let summary = report::write(&results, &experiments, &paper, &[]).unwrap();
                         prop_assert_eq!(valid, summary.skipped.is_empty() && summary.missing == 0);
                     }
                 }
@@ -273,7 +288,7 @@ fn the_seeds_are_valid_inputs() {
     }
     assert!(!s.trials.is_empty() && s.dir.path().exists());
     let experiments = srmr_lab::read_catalogue(&s.catalogue, Scale::Tiny).unwrap();
-    for job in plan(&experiments) {
+    for job in plan(&experiments, false) {
         srmr_lab::sweep::load(&s.results, &job).unwrap();
     }
     for (k, shape) in s.shapes.iter().enumerate() {

@@ -15,6 +15,7 @@ pub struct Seeds {
     pub configs: Vec<Vec<u8>>,
     pub policies: Vec<Vec<u8>>,
     pub experiments: Vec<Vec<u8>>,
+    pub tunings: Vec<Vec<u8>>,
     pub paper: Vec<Vec<u8>>,
     /// A results directory of the mini catalogue, and its trial files.
     pub results: PathBuf,
@@ -90,7 +91,7 @@ fn make_seeds() -> Seeds {
     assert_eq!(ran.status, 0, "{}", ran.err);
     let mut experiments: Vec<Vec<u8>> = read_all(&root().join("experiments"), "toml")
         .into_iter()
-        .filter(|t| !text(t).contains("[hand_vs_learned]"))
+        .filter(|t| !text(t).contains("[hand_vs_learned]") && !text(t).contains("[[tuned]]"))
         .collect();
     experiments.push(MINI.as_bytes().to_vec());
     let configs = vec![
@@ -105,6 +106,7 @@ fn make_seeds() -> Seeds {
         configs,
         policies,
         paper: vec![std::fs::read(root().join("experiments/paper-results.toml")).unwrap()],
+        tunings: vec![std::fs::read(root().join("experiments/tuning.toml")).unwrap()],
         trials: read_all(&results.join("trials"), "json"),
         manifests: vec![std::fs::read(results.join("manifest.json")).unwrap()],
         experiments,

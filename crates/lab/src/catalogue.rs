@@ -30,6 +30,8 @@
 //! A condition may instead name a `controller` (`hand`, `random`): it is
 //! tested, not trained.
 
+use crate::sensitivity::{self, Sweep, SweepFile};
+use crate::tuning::Tuning;
 use serde::{Deserialize, Serialize};
 use srmr_lattice::limits::{MAX_MODULES, MAX_STEPS};
 use srmr_lattice::{InputError, TurnOrder};
@@ -99,6 +101,8 @@ struct ExperimentFile {
     tests: Vec<Test>,
     #[serde(default)]
     compare: Vec<Comparison>,
+    #[serde(default)]
+    sweep: Vec<SweepFile>,
 }
 
 #[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq)]
@@ -134,6 +138,9 @@ pub struct Test {
     pub runs: u64,
     #[serde(default)]
     pub order: TurnOrder,
+    /// Test as the learning config says (its `test` table) instead.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub config: bool,
 }
 
 fn default_steps() -> usize {
@@ -147,6 +154,14 @@ fn default_runs() -> u64 {
 impl Test {
     /// The protocol for one subject: `steps = 0` means its learning episode length.
     pub fn for_subject(&self, subject: &Subject) -> Test {
+        if let (true, Subject::Learn(c)) = (self.config, subject) {
+            return Test {
+                steps: c.test.steps,
+                runs: c.test.runs,
+                order: c.test.order,
+                ..self.clone()
+            };
+        }
         let steps = match (self.steps, subject) {
             (0, Subject::Learn(c)) => c.steps,
             (0, Subject::Controller { .. }) => 50,
@@ -215,6 +230,9 @@ pub struct Condition {
     pub subject: Subject,
     /// Paper references (`section.rows.key.index`), one per test.
     pub paper: Vec<String>,
+    /// A sweep point or a pilot: never keeps policies.
+    #[serde(skip)]
+    pub derived: bool,
 }
 
 /// A checked experiment at a scale.
@@ -230,6 +248,13 @@ pub struct Experiment {
     pub conditions: Vec<Condition>,
     pub tests: Vec<Test>,
     pub compare: Vec<Comparison>,
+    /// Sensitivity sweeps (`[[sweep]]`).
+    pub sweeps: Vec<Sweep>,
+    /// The conditions under the tuned settings (`tuning.toml`), one per
+    /// condition; the same condition where no tuning applies.
+    pub tuned: Vec<Condition>,
+    /// Names of the tunings that change a condition here.
+    pub tunings: Vec<String>,
     /// The experiment file as written, for the report.
     pub source: String,
 }
@@ -273,6 +298,7 @@ impl Experiment {
                 steps: 50,
                 runs: 10,
                 order: TurnOrder::Shuffled,
+                config: false,
             });
         }
         let mut conditions = Vec::new();
@@ -338,6 +364,7 @@ impl Experiment {
             } else {
                 let mut merged = raw.base.clone();
                 merged.extend(table);
+                srmr_learn::complete_schedules(&mut merged);
                 let mut config: LearnConfig =
                     Value::Table(merged)
                         .try_into()
@@ -374,6 +401,7 @@ impl Experiment {
                 trials,
                 subject,
                 paper,
+                derived: false,
             });
         }
         if scale != Scale::Paper {
@@ -381,7 +409,20 @@ impl Experiment {
                 t.runs = t.runs.min(if scale == Scale::Tiny { 2 } else { 10 });
             }
         }
-        let experiment = Experiment {
+        let conditions_copy = conditions.clone();
+        let mut sweeps = Vec::new();
+        for (k, sweep) in raw.sweep.iter().enumerate() {
+            sweeps.push(
+                sensitivity::check(sweep, &conditions, scale).map_err(|problem| {
+                    InputError::new(
+                        file,
+                        nth_line(text, "[[sweep]]", k),
+                        format!("[[sweep]] {}: {problem}", k + 1),
+                    )
+                })?,
+            );
+        }
+        let mut experiment = Experiment {
             id: raw.id,
             title: raw.title,
             paper: raw.paper,
@@ -392,8 +433,12 @@ impl Experiment {
             conditions,
             tests,
             compare: raw.compare,
+            sweeps: Vec::new(),
+            tuned: conditions_copy,
+            tunings: Vec::new(),
             source: text.to_string(),
         };
+        experiment.sweeps = sweeps;
         for c in &experiment.compare {
             if !["reward", "learning", "early"].contains(&c.metric.as_str()) {
                 return Err(at(
@@ -415,13 +460,41 @@ impl Experiment {
 
     /// A condition by `name` or `name @ panel`.
     pub fn condition(&self, label: &str) -> Option<&Condition> {
-        let (name, panel) = match label.split_once('@') {
-            Some((n, p)) => (n.trim(), Some(p.trim())),
-            None => (label.trim(), None),
-        };
-        self.conditions
-            .iter()
-            .find(|c| c.name == name && panel.is_none_or(|p| c.panel == p))
+        find(&self.conditions, label)
+    }
+
+    /// Every condition to run: the experiment's, the tuned ones that
+    /// differ, and (with `sweeps`) every sweep point.
+    pub fn runs(&self, sweeps: bool) -> Vec<&Condition> {
+        let mut all: Vec<&Condition> = self.conditions.iter().collect();
+        all.extend(
+            self.tuned
+                .iter()
+                .zip(&self.conditions)
+                .filter(|(t, c)| t != c)
+                .map(|(t, _)| t),
+        );
+        if sweeps {
+            all.extend(self.sweeps.iter().flat_map(|s| s.conditions()));
+        }
+        all
+    }
+
+    /// Applies the tunings that match a condition (in file order).
+    pub fn tune(&mut self, tunings: &[Tuning]) {
+        for (c, t) in self.conditions.iter().zip(self.tuned.iter_mut()) {
+            let Subject::Learn(config) = &c.subject else {
+                continue;
+            };
+            let mut tuned = config.clone();
+            for tuning in tunings.iter().filter(|x| x.applies(config)) {
+                tuned = tuning.apply(&tuned);
+                if !self.tunings.contains(&tuning.name) {
+                    self.tunings.push(tuning.name.clone());
+                }
+            }
+            t.subject = Subject::Learn(tuned);
+        }
     }
 
     /// Distinct panels in order of appearance.
@@ -436,7 +509,12 @@ impl Experiment {
     }
 }
 
-fn apply_scale(config: &mut LearnConfig, trials: &mut u64, quick: QuickCut, scale: Scale) {
+pub(crate) fn apply_scale(
+    config: &mut LearnConfig,
+    trials: &mut u64,
+    quick: QuickCut,
+    scale: Scale,
+) {
     match scale {
         Scale::Paper => {}
         Scale::Quick => {
@@ -459,6 +537,35 @@ fn apply_scale(config: &mut LearnConfig, trials: &mut u64, quick: QuickCut, scal
     }
 }
 
+/// A condition of `conditions` by `name` or `name @ panel`.
+pub fn find<'a>(conditions: &'a [Condition], label: &str) -> Option<&'a Condition> {
+    let (name, panel) = match label.split_once('@') {
+        Some((n, p)) => (n.trim(), Some(p.trim())),
+        None => (label.trim(), None),
+    };
+    conditions
+        .iter()
+        .find(|c| c.name == name && panel.is_none_or(|p| c.panel == p))
+}
+
+/// `name`, or `name @ panel`.
+pub fn label(c: &Condition) -> String {
+    if c.panel.is_empty() {
+        c.name.clone()
+    } else {
+        format!("{} @ {}", c.name, c.panel)
+    }
+}
+
+/// The line of the `k`-th (0-based) occurrence of `key` (1 when there is none).
+fn nth_line(text: &str, key: &str, k: usize) -> usize {
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| l.trim_start().starts_with(key))
+        .nth(k)
+        .map_or(1, |(i, _)| i + 1)
+}
+
 /// The line where `key` first appears in `text` (1 when it does not).
 fn line_of(text: &str, key: &str) -> usize {
     text.lines()
@@ -466,7 +573,11 @@ fn line_of(text: &str, key: &str) -> usize {
         .map_or(1, |i| i + 1)
 }
 
-/// Every `*.toml` experiment in `dir` except `paper-results.toml`, sorted by file name.
+/// Files in a catalogue directory that are not experiments.
+const NOT_EXPERIMENTS: [&str; 2] = ["paper-results.toml", "tuning.toml"];
+
+/// Every `*.toml` experiment in `dir` (not `paper-results.toml` or
+/// `tuning.toml`), sorted by file name, with `tuning.toml`'s tunings applied.
 pub fn read_catalogue(dir: &Path, scale: Scale) -> Result<Vec<Experiment>, InputError> {
     let mut paths: Vec<_> = std::fs::read_dir(dir)
         .map_err(|e| {
@@ -479,14 +590,19 @@ pub fn read_catalogue(dir: &Path, scale: Scale) -> Result<Vec<Experiment>, Input
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
             p.extension().is_some_and(|x| x == "toml")
-                && p.file_name().is_some_and(|n| n != "paper-results.toml")
+                && p.file_name()
+                    .is_some_and(|n| !NOT_EXPERIMENTS.iter().any(|x| n == *x))
         })
         .collect();
     paths.sort();
-    let experiments: Vec<Experiment> = paths
+    let tunings = crate::tuning::read(&dir.join("tuning.toml"), scale)?;
+    let mut experiments: Vec<Experiment> = paths
         .iter()
         .map(|p| Experiment::read(p, scale))
         .collect::<Result<_, _>>()?;
+    for e in &mut experiments {
+        e.tune(&tunings);
+    }
     for (i, e) in experiments.iter().enumerate() {
         if experiments[..i].iter().any(|o| o.id == e.id) {
             return Err(InputError::new(
@@ -545,6 +661,33 @@ prescreen = true
             (10, 2)
         );
         assert_eq!(e.tests[0].key(), "steps=50,runs=10,order=shuffled");
+    }
+
+    #[test]
+    fn sweeps_derive_one_condition_per_point_and_refuse_bad_grids() {
+        let text = format!("{MINI}\n[[sweep]]\nkey = \"alpha.start\"\nvalues = [0.003, 0.01]\nconditions = [\"GAPS\"]\ntrials = 4\n");
+        let e = Experiment::parse(&text, "mini.toml", Scale::Paper).unwrap();
+        let points: Vec<&Condition> = e.sweeps[0].conditions().collect();
+        assert_eq!(points.len(), 2);
+        assert_eq!(learn(points[0]).alpha.unwrap().start, 0.003);
+        assert_eq!(learn(points[1]), learn(&e.conditions[0]));
+        assert!(points.iter().all(|p| p.trials == 4 && p.derived));
+        assert_eq!(e.runs(false).len(), 2);
+        assert_eq!(e.runs(true).len(), 4);
+        let quick = Experiment::parse(&text, "mini.toml", Scale::Quick).unwrap();
+        assert!(quick.sweeps[0].conditions().all(|p| p.trials == 2));
+        for (bad, says) in [
+            ("alpha.start", "nope"),
+            ("alpha.begin", "alpha.begin"),
+            ("modules", "at least one value"),
+        ] {
+            let values = if bad == "modules" { "[]" } else { "[1.0]" };
+            let conditions = if says == "nope" { "[\"nope\"]" } else { "[]" };
+            let text = format!("{MINI}\n[[sweep]]\nkey = \"{bad}\"\nvalues = {values}\nconditions = {conditions}\n");
+            let err = Experiment::parse(&text, "mini.toml", Scale::Paper).unwrap_err();
+            assert!(err.problem.contains(says), "{err}");
+            assert_eq!(err.line, 22, "{err}");
+        }
     }
 
     #[test]

@@ -15,14 +15,18 @@
 //!   cleanly on Ctrl-C.
 
 pub mod catalogue;
+mod diagnosis;
 pub mod files;
 pub mod paper;
 pub mod report;
+pub mod sensitivity;
 pub mod store;
 pub mod sweep;
+pub mod tuning;
 
 pub use catalogue::{read_catalogue, Condition, Experiment, Scale, Subject, Test, View};
 pub use report::ReportSummary;
 pub use store::TrialProblem;
 pub use store::{Manifest, TrialRecord};
-pub use sweep::{plan, run, Job, RunSummary, Skipped};
+pub use sweep::{pilot_jobs, plan, run, Job, RunSummary, Skipped};
+pub use tuning::Tuning;

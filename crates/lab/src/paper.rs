@@ -14,6 +14,11 @@ pub struct Reported {
 pub struct PaperResults(Value);
 
 impl PaperResults {
+    /// No numbers (a sweep of one's own).
+    pub fn none() -> PaperResults {
+        PaperResults(Value::Table(toml::Table::new()))
+    }
+
     pub fn parse(text: &str) -> Result<PaperResults, String> {
         toml::from_str(text)
             .map(PaperResults)

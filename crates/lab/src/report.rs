@@ -1,11 +1,13 @@
 //! The report: `report.md` with every figure and table beside the paper's,
 //! built from whatever trials are in the results directory.
 
-use crate::catalogue::{Claim, Condition, Experiment, Subject, Test, View};
+use crate::catalogue::{label, Claim, Comparison, Condition, Experiment, Subject, Test, View};
+use crate::diagnosis;
 use crate::files::Output;
 use crate::paper::{PaperResults, Reported};
 use crate::store::{trial_path, write_atomic, StoreError, TrialProblem, TrialRecord};
 use crate::sweep::{load as load_trial, Job, Skipped, CURVE_BLOCK};
+use crate::tuning::Tuning;
 use srmr_draw::{
     film_strip_png, film_strip_svg, learning_curves_png, learning_curves_svg, rules_png, rules_svg,
     CurveFigure, DrawError, Frame, Recorder, RulePicture, Series, Style,
@@ -19,12 +21,12 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 /// One condition's trials as found on disk.
-struct Loaded<'a> {
-    condition: &'a Condition,
-    records: Vec<TrialRecord>,
-    missing: Vec<u64>,
+pub(crate) struct Loaded<'a> {
+    pub condition: &'a Condition,
+    pub records: Vec<TrialRecord>,
+    pub missing: Vec<u64>,
     /// Trial files that are there but do not count (see [`Job::check`]).
-    skipped: Vec<Skipped>,
+    pub skipped: Vec<Skipped>,
 }
 
 /// What the report could not use.
@@ -35,10 +37,12 @@ pub struct ReportSummary {
     /// Trial files there but unreadable or not their trial, with the
     /// reason; counted as missing.
     pub skipped: Vec<Skipped>,
+    /// Tunings whose pilot, as run here, picks another value than the recorded one.
+    pub pilots_differ: Vec<String>,
 }
 
 impl Loaded<'_> {
-    fn per_trial(&self, test: &Test, f: impl Fn(&[srmr_learn::TestRun]) -> f64) -> Vec<f64> {
+    pub fn per_trial(&self, test: &Test, f: impl Fn(&[srmr_learn::TestRun]) -> f64) -> Vec<f64> {
         let key = test.for_subject(&self.condition.subject).key();
         self.records
             .iter()
@@ -48,9 +52,16 @@ impl Loaded<'_> {
     }
 
     /// Stuck runs per 10 test runs (the paper's tables count out of 10).
-    fn stuck(&self, test: &Test) -> Vec<f64> {
+    pub fn stuck(&self, test: &Test) -> Vec<f64> {
         self.per_trial(test, |runs| {
             10.0 * runs.iter().filter(|r| r.stuck).count() as f64 / runs.len() as f64
+        })
+    }
+
+    /// Test runs per 10 that the shape criterion calls stuck.
+    pub fn recurrent(&self, test: &Test) -> Vec<f64> {
+        self.per_trial(test, |runs| {
+            10.0 * runs.iter().filter(|r| r.recurrent).count() as f64 / runs.len() as f64
         })
     }
 
@@ -60,12 +71,12 @@ impl Loaded<'_> {
         })
     }
 
-    fn reward(&self, test: &Test) -> Vec<f64> {
+    pub fn reward(&self, test: &Test) -> Vec<f64> {
         self.per_trial(test, |runs| mean_sd(runs).0)
     }
 
     /// Mean learning reward over each trial's last 1,000 episodes.
-    fn learning(&self) -> Vec<f64> {
+    pub fn learning(&self) -> Vec<f64> {
         let blocks = 1000 / CURVE_BLOCK;
         self.records
             .iter()
@@ -88,9 +99,11 @@ impl Loaded<'_> {
 }
 
 /// A check of ours against the paper.
-struct Check {
-    what: String,
-    pass: bool,
+pub(crate) struct Check {
+    /// Which check (the same at every sweep point), e.g. the claim.
+    pub id: String,
+    pub what: String,
+    pub pass: bool,
 }
 
 /// Writes `dir/report.md` and its figures; returns what it could not use.
@@ -98,47 +111,80 @@ pub fn write(
     dir: &Path,
     experiments: &[Experiment],
     paper: &PaperResults,
+    tunings: &[Tuning],
 ) -> Result<ReportSummary, StoreError> {
     let mut body = String::new();
-    let mut headline =
-        String::from("| experiment | paper | verdict | checks |\n|---|---|---|---|\n");
+    let mut headline = String::from(
+        "| experiment | paper | verdict, the paper's settings | verdict, tuned | checks |\n|---|---|---|---|---|\n",
+    );
     let mut missing_total = 0;
     let mut skipped: Vec<Skipped> = Vec::new();
-    for e in experiments {
-        let loaded: Vec<Loaded> = e.conditions.iter().map(|c| load(dir, e, c)).collect();
-        let missing: usize = loaded.iter().map(|l| l.missing.len()).sum();
-        missing_total += missing;
+    let mut note_skipped = |loaded: &[Loaded]| {
         for s in loaded.iter().flat_map(|l| &l.skipped) {
             if !skipped.contains(s) {
                 skipped.push(s.clone());
             }
         }
-        let (section, checks) = experiment_section(dir, e, &loaded, paper)?;
-        let (verdict, why) = verdict(&checks, missing);
+    };
+    for e in experiments {
+        let loaded: Vec<Loaded> = e.conditions.iter().map(|c| load(dir, e, c)).collect();
+        let missing: usize = loaded.iter().map(|l| l.missing.len()).sum();
+        missing_total += missing;
+        note_skipped(&loaded);
+        let (section, checks) = experiment_section(dir, e, &e.conditions, &loaded, paper, "")?;
+        let (stated, why) = verdict(&checks, missing);
         let passed = checks.iter().filter(|c| c.pass).count();
-        let short = if checks.is_empty() {
+        let mut short = if checks.is_empty() {
             "no number to check".to_string()
         } else {
             format!("{passed} of {} checks agree", checks.len())
         };
-        let _ = writeln!(
-            headline,
-            "| [{}](#{}) {} | {} | **{verdict}** | {short} |",
-            e.id, e.id, e.title, e.paper
-        );
         let _ = writeln!(
             body,
             "<a id=\"{}\"></a>\n## {} — {}\n\n*{}.* {}\n",
             e.id, e.id, e.title, e.paper, e.notes
         );
         body += &section;
-        let _ = writeln!(body, "**Verdict: {verdict}.** {why}\n");
-        if !checks.is_empty() {
-            for c in &checks {
-                let _ = writeln!(body, "- {} {}", if c.pass { "✓" } else { "✗" }, c.what);
+        let _ = writeln!(body, "**Verdict, the paper's settings: {stated}.** {why}\n");
+        list_checks(&mut body, &checks);
+        let tuned_verdict = if e.tunings.is_empty() {
+            "(nothing tuned)".to_string()
+        } else {
+            let loaded_tuned: Vec<Loaded> = e.tuned.iter().map(|c| load(dir, e, c)).collect();
+            let missing_tuned: usize = loaded_tuned
+                .iter()
+                .zip(&e.conditions)
+                .filter(|(l, c)| l.condition != *c)
+                .map(|(l, _)| l.missing.len())
+                .sum();
+            missing_total += missing_tuned;
+            note_skipped(&loaded_tuned);
+            let (section, checks) =
+                experiment_section(dir, e, &e.tuned, &loaded_tuned, paper, "-tuned")?;
+            let (v, why) = verdict(&checks, missing + missing_tuned);
+            let passed = checks.iter().filter(|c| c.pass).count();
+            if !checks.is_empty() {
+                short += &format!("; tuned: {passed} of {}", checks.len());
             }
-            body.push('\n');
-        }
+            let _ = writeln!(
+                body,
+                "### Under the tuned settings ({})\n",
+                e.tunings.join(", ")
+            );
+            body += &section;
+            let _ = writeln!(body, "**Verdict, tuned: {v}.** {why}\n");
+            list_checks(&mut body, &checks);
+            format!("**{v}**")
+        };
+        let (sweeps, mut findings) = diagnosis::sweeps(dir, e, &loaded, paper)?;
+        findings.extend(diagnosis::stuck_findings(e, &loaded, paper));
+        body += &sweeps;
+        body += &diagnosis::diagnose(e, &checks, &findings);
+        let _ = writeln!(
+            headline,
+            "| [{}](#{}) {} | {} | **{stated}** | {tuned_verdict} | {short} |",
+            e.id, e.id, e.title, e.paper
+        );
         body += &provenance(e, &loaded);
     }
     let mut out =
@@ -167,15 +213,36 @@ pub fn write(
     }
     out += &headline;
     out.push('\n');
+    let mut pilots_differ = Vec::new();
+    out += &diagnosis::tuning(dir, tunings, &mut pilots_differ);
     out += &body;
     write_atomic(&dir.join("report.md"), out.as_bytes())?;
     Ok(ReportSummary {
         missing: missing_total,
         skipped,
+        pilots_differ,
     })
 }
 
+fn list_checks(body: &mut String, checks: &[Check]) {
+    if !checks.is_empty() {
+        for c in checks {
+            let _ = writeln!(body, "- {} {}", if c.pass { "✓" } else { "✗" }, c.what);
+        }
+        body.push('\n');
+    }
+}
+
 fn load<'a>(dir: &Path, e: &Experiment, condition: &'a Condition) -> Loaded<'a> {
+    load_with(dir, condition, |trial| Job::of(e, condition, trial))
+}
+
+/// A condition's trials, each checked against the job `job(trial)`.
+pub(crate) fn load_with<'a>(
+    dir: &Path,
+    condition: &'a Condition,
+    job: impl Fn(u64) -> Job,
+) -> Loaded<'a> {
     let mut loaded = Loaded {
         condition,
         records: Vec::new(),
@@ -183,7 +250,7 @@ fn load<'a>(dir: &Path, e: &Experiment, condition: &'a Condition) -> Loaded<'a> 
         skipped: Vec::new(),
     };
     for trial in 0..condition.trials {
-        let job = Job::of(e, condition, trial);
+        let job = job(trial);
         match load_trial(dir, &job) {
             Ok(r) => loaded.records.push(r),
             Err(TrialProblem::Missing) => loaded.missing.push(trial),
@@ -216,14 +283,6 @@ fn slug(s: &str) -> String {
         .join("-")
 }
 
-fn label(c: &Condition) -> String {
-    if c.panel.is_empty() {
-        c.name.clone()
-    } else {
-        format!("{} @ {}", c.name, c.panel)
-    }
-}
-
 /// `mean ± se [lo, hi]` with a fixed-seed bootstrap.
 fn summary(values: &[f64], seed: u64) -> String {
     if values.is_empty() {
@@ -239,20 +298,24 @@ fn summary(values: &[f64], seed: u64) -> String {
     )
 }
 
+/// The figures, tables and checks of `conditions` (the experiment's, or
+/// its tuned ones: `variant` is then `-tuned`, for the figures' names).
 fn experiment_section(
     dir: &Path,
     e: &Experiment,
+    conditions: &[Condition],
     loaded: &[Loaded],
     paper: &PaperResults,
+    variant: &str,
 ) -> Result<(String, Vec<Check>), StoreError> {
     let mut out = String::new();
     let mut checks = Vec::new();
     if e.curves {
         for panel in e.panels() {
             let stem = if panel.is_empty() {
-                e.id.clone()
+                format!("{}{variant}", e.id)
             } else {
-                format!("{}-{}", e.id, slug(&panel))
+                format!("{}{variant}-{}", e.id, slug(&panel))
             };
             if let Some(fig) = curves(e, loaded, &panel) {
                 let style = Style::default();
@@ -265,7 +328,7 @@ fn experiment_section(
         }
     }
     // The table of test results, beside the paper's numbers.
-    let _ = writeln!(out, "| condition | trials | test | test reward | stuck (of 10 runs) | frozen (of 10 runs) | paper |\n|---|---|---|---|---|---|---|");
+    let _ = writeln!(out, "| condition | trials | test | test reward | stuck (of 10 runs) | stuck, shape (of 10) | frozen (of 10 runs) | paper |\n|---|---|---|---|---|---|---|---|");
     for (k, l) in loaded.iter().enumerate() {
         for (ti, test) in e.tests.iter().enumerate() {
             let t = test.for_subject(&l.condition.subject);
@@ -284,7 +347,7 @@ fn experiment_section(
             };
             let _ = writeln!(
                 out,
-                "| {} | {} | {} (T = {}, {} runs, {}) | {} | {} | {} | {} |",
+                "| {} | {} | {} (T = {}, {} runs, {}) | {} | {} | {} | {} | {} |",
                 label(l.condition),
                 l.records.len(),
                 t.name,
@@ -293,17 +356,17 @@ fn experiment_section(
                 t.order,
                 summary(&reward, seed),
                 summary(&stuck, seed + 5),
+                summary(&l.recurrent(test), seed + 6),
                 summary(&l.frozen(test), seed + 7),
                 paper_cell
             );
-            if let (Some(r), Some(p)) = (reference, reported) {
-                if !r.starts_with("hand_vs_learned") && !stuck.is_empty() {
-                    checks.push(stuck_check(l.condition, &t, &stuck, p));
-                }
+            if let Some(p) = stuck_reference(l.condition, ti, paper).filter(|_| !stuck.is_empty()) {
+                checks.push(stuck_check(l.condition, &t, &stuck, p));
             }
         }
     }
     out.push('\n');
+    out += &diagnosis::stuck_resemblance(e, loaded, paper);
     if !e.compare.is_empty() {
         let _ = writeln!(
             out,
@@ -313,52 +376,19 @@ fn experiment_section(
             let find = |label: &str| {
                 loaded
                     .iter()
-                    .find(|l| Some(l.condition) == e.condition(label))
+                    .find(|l| Some(l.condition) == crate::catalogue::find(conditions, label))
             };
             let (Some(a), Some(b)) = (find(&c.a), find(&c.b)) else {
                 continue;
             };
-            let metric = |l: &Loaded| match c.metric.as_str() {
-                "learning" => l.learning(),
-                "early" => l.early(),
-                _ => l.reward(&e.tests[0]),
-            };
-            let (va, vb) = (metric(a), metric(b));
-            let t = welch_t_test(&va, &vb);
-            let relation = match c.claim {
-                Claim::Greater => format!("{} > {}", c.a, c.b),
-                Claim::Different => format!("{} ≠ {}", c.a, c.b),
-                Claim::Same => format!("{} ≈ {} (no significant difference)", c.a, c.b),
-            };
-            let pass = match c.claim {
-                Claim::Greater => t.p < 0.05 && mean(&va) > mean(&vb),
-                Claim::Different => t.p < 0.05,
-                // A NaN p (identical samples) shows no difference.
-                Claim::Same => t.p >= 0.05 || t.p.is_nan(),
-            };
-            let what = match c.metric.as_str() {
-                "learning" => "learning reward, last 1,000 episodes",
-                "early" => "learning reward, first quarter of the episodes",
-                _ => "test reward",
-            };
-            let _ = writeln!(
-                out,
-                "| {relation} ({}) | {:.2} vs {:.2} ({what}) | t = {:.2}, df = {:.1}, p = {:.3} |",
-                c.source,
-                mean(&va),
-                mean(&vb),
-                t.t,
-                t.df,
-                t.p
-            );
-            checks.push(Check {
-                what: format!("{relation}: p = {:.3}", t.p),
-                pass,
-            });
+            let (row, check) = compare_check(c, a, b, &e.tests[0]);
+            out += &row;
+            checks.push(check);
         }
         out.push('\n');
     }
     match e.view {
+        _ if !variant.is_empty() => {}
         View::Table => {}
         View::Rules => out += &rules_view(dir, e, loaded)?,
         View::HandVsLearned => out += &hand_vs_learned(dir, e, loaded, paper, &mut checks)?,
@@ -367,10 +397,66 @@ fn experiment_section(
     Ok((out, checks))
 }
 
-fn stuck_check(c: &Condition, t: &Test, ours: &[f64], p: Reported) -> Check {
+/// The table row and the check of one of the paper's claims.
+pub(crate) fn compare_check(
+    c: &Comparison,
+    a: &Loaded,
+    b: &Loaded,
+    first: &Test,
+) -> (String, Check) {
+    let metric = |l: &Loaded| match c.metric.as_str() {
+        "learning" => l.learning(),
+        "early" => l.early(),
+        _ => l.reward(first),
+    };
+    let (va, vb) = (metric(a), metric(b));
+    let t = welch_t_test(&va, &vb);
+    let relation = match c.claim {
+        Claim::Greater => format!("{} > {}", c.a, c.b),
+        Claim::Different => format!("{} ≠ {}", c.a, c.b),
+        Claim::Same => format!("{} ≈ {} (no significant difference)", c.a, c.b),
+    };
+    let pass = match c.claim {
+        Claim::Greater => t.p < 0.05 && mean(&va) > mean(&vb),
+        Claim::Different => t.p < 0.05,
+        // A NaN p (identical samples) shows no difference.
+        Claim::Same => t.p >= 0.05 || t.p.is_nan(),
+    };
+    let what = match c.metric.as_str() {
+        "learning" => "learning reward, last 1,000 episodes",
+        "early" => "learning reward, first quarter of the episodes",
+        _ => "test reward",
+    };
+    let row = format!(
+        "| {relation} ({}) | {:.2} vs {:.2} ({what}) | t = {:.2}, df = {:.1}, p = {:.3} |\n",
+        c.source,
+        mean(&va),
+        mean(&vb),
+        t.t,
+        t.df,
+        t.p
+    );
+    let check = Check {
+        id: relation.clone(),
+        what: format!("{relation}: p = {:.3}", t.p),
+        pass,
+    };
+    (row, check)
+}
+
+/// The paper's stuck number for test `ti` of condition `c`, if it gives one.
+pub(crate) fn stuck_reference(c: &Condition, ti: usize, paper: &PaperResults) -> Option<Reported> {
+    c.paper
+        .get(ti)
+        .filter(|r| !r.starts_with("hand_vs_learned"))
+        .and_then(|r| paper.get(r))
+}
+
+pub(crate) fn stuck_check(c: &Condition, t: &Test, ours: &[f64], p: Reported) -> Check {
     let (m, se) = (mean(ours), standard_error(ours));
     let tolerance = (2.0 * (se * se + p.spread * p.spread).sqrt()).max(1.5);
     Check {
+        id: format!("stuck {} ({})", label(c), t.name),
         what: format!(
             "{} ({}): stuck {:.1} ± {:.1}, paper {:.1} ± {:.1} (agree within {:.1})",
             label(c),
@@ -419,7 +505,7 @@ fn verdict(checks: &[Check], missing: usize) -> (&'static str, String) {
 
 /// Writes `stem.svg` and `stem.png`; the SVG's name, or `None` when the
 /// picture cannot be drawn (then the report says nothing of it).
-fn figure(
+pub(crate) fn figure(
     dir: &Path,
     stem: &str,
     svg: Result<String, DrawError>,
@@ -633,12 +719,14 @@ fn hand_vs_learned(
     );
     if !hand_runs.is_empty() {
         checks.push(Check {
+            id: "best vs hand".into(),
             what: format!("best learned gait gets at least twice the hand-designed gait's reward ({:.2} vs {:.2}; paper 16.5 vs 5.8)", mean(&best_runs), mean(&hand_runs)),
             pass: mean(&best_runs) >= 2.0 * mean(&hand_runs),
         });
     }
     if let Some(p) = p_best {
         checks.push(Check {
+            id: "best vs paper".into(),
             what: format!(
                 "best learned gait's reward {:.2} within 25% of the paper's {:.1}",
                 mean(&best_runs),

@@ -92,7 +92,10 @@ pub fn read_trial(path: &Path) -> Result<TrialRecord, TrialProblem> {
         .map_err(|e| TrialProblem::Invalid(format!("line {}: not a trial file: {e}", e.line())))
 }
 
-/// Digest of an experiment's checked definition at a scale.
+/// Digest of an experiment's checked definition at a scale: its
+/// conditions, tests and kept policies. Sweeps and tunings are left out, so
+/// adding one keeps a results directory usable (every trial file is checked
+/// against its own trial anyway).
 pub fn digest(experiment: &Experiment) -> String {
     let json = serde_json::to_string(&(
         &experiment.conditions,

@@ -40,7 +40,19 @@ impl Job {
             trial,
             subject: c.subject.clone(),
             tests: e.tests.iter().map(|t| t.for_subject(&c.subject)).collect(),
-            keep_policy: e.keep_policies,
+            keep_policy: e.keep_policies && !c.derived,
+        }
+    }
+
+    /// Trial `trial` of a pilot condition: seeds of its own (its key starts
+    /// `pilot-`), no tests (the pilot chooses by learning reward).
+    pub fn pilot(c: &Condition, trial: u64) -> Job {
+        Job {
+            key: format!("pilot-{}", subject_key(&c.subject)),
+            trial,
+            subject: c.subject.clone(),
+            tests: Vec::new(),
+            keep_policy: false,
         }
     }
 
@@ -144,12 +156,13 @@ pub fn subject_key(subject: &Subject) -> String {
     )
 }
 
-/// Every distinct trial of `experiments`, in a fixed order, with the tests
-/// and policy every experiment that shares it asks for.
-pub fn plan(experiments: &[Experiment]) -> Vec<Job> {
+/// Every distinct trial of `experiments` (with `sweeps`, their sweep
+/// points too), in a fixed order, with the tests and policy every
+/// experiment that shares it asks for.
+pub fn plan(experiments: &[Experiment], sweeps: bool) -> Vec<Job> {
     let mut jobs: BTreeMap<(String, u64), Job> = BTreeMap::new();
     for e in experiments {
-        for c in &e.conditions {
+        for c in e.runs(sweeps) {
             for trial in 0..c.trials {
                 let own = Job::of(e, c, trial);
                 match jobs.entry((own.key.clone(), trial)) {
@@ -167,6 +180,18 @@ pub fn plan(experiments: &[Experiment]) -> Vec<Job> {
                     }
                 }
             }
+        }
+    }
+    jobs.into_values().collect()
+}
+
+/// Every trial of the tunings' pilots.
+pub fn pilot_jobs(tunings: &[crate::Tuning]) -> Vec<Job> {
+    let mut jobs: BTreeMap<(String, u64), Job> = BTreeMap::new();
+    for c in tunings.iter().flat_map(|t| &t.pilot) {
+        for trial in 0..c.trials {
+            let job = Job::pilot(c, trial);
+            jobs.insert((job.key.clone(), trial), job);
         }
     }
     jobs.into_values().collect()
