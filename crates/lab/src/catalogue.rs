@@ -28,7 +28,9 @@
 //! ```
 //!
 //! A condition may instead name a `controller` (`hand`, `random`): it is
-//! tested, not trained.
+//! tested, not trained. `[[sweep]]` tables sweep config keys over
+//! conditions ([`crate::sensitivity`]); `tuning.toml` beside the experiments
+//! gives every experiment a tuned copy of its conditions ([`crate::tuning`]).
 
 use crate::sensitivity::{self, Sweep, SweepFile};
 use crate::tuning::Tuning;
