@@ -4,8 +4,11 @@
 use assert_cmd::Command;
 use predicates::prelude::*;
 use srmr_lab::{read_catalogue, Scale};
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+
+#[path = "common/trials.rs"]
+mod trials;
+use trials::{results, wait_for_trials};
 
 fn catalogue() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments")
@@ -29,27 +32,6 @@ fn reproduce(out: &Path, extra: &[&str]) -> std::process::Output {
         .args(extra)
         .output()
         .unwrap()
-}
-
-/// Every trial file's results, without the wall time (which differs between runs).
-fn results(dir: &Path) -> BTreeMap<String, serde_json::Value> {
-    let mut out = BTreeMap::new();
-    for entry in std::fs::read_dir(dir.join("trials")).unwrap() {
-        let path = entry.unwrap().path();
-        if path
-            .file_name()
-            .unwrap()
-            .to_string_lossy()
-            .starts_with(".tmp")
-        {
-            continue; // a file being written when the sweep was killed
-        }
-        let mut v: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-        v.as_object_mut().unwrap().remove("wall_seconds");
-        out.insert(path.file_name().unwrap().to_string_lossy().into_owned(), v);
-    }
-    out
 }
 
 #[test]
@@ -129,20 +111,6 @@ fn spawn_sweep(out: &Path, threads: &str) -> std::process::Child {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap()
-}
-
-/// Waits (a minute at most) until `n` whole trial files are in `out`.
-fn wait_for_trials(out: &Path, n: usize) {
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
-    let whole = || {
-        walk(&out.join("trials"))
-            .iter()
-            .filter(|p| !p.file_name().unwrap().to_string_lossy().starts_with(".tmp"))
-            .count()
-    };
-    while whole() < n && std::time::Instant::now() < deadline {
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
 }
 
 #[test]

@@ -3,8 +3,12 @@
 
 use assert_cmd::Command;
 use srmr_lab::{pilot_jobs, plan, read_catalogue, tuning, Scale};
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
+
+#[path = "common/trials.rs"]
+mod trials;
+use trials::{results, wait_for_trials};
 
 const CONFIG: &str = "modules = 6\nepisodes = 300\nsteps = 20\n[test]\nruns = 3\nsteps = 20\n";
 
@@ -47,23 +51,6 @@ fn sweep(config: &Path, out: &Path, threads: &str) -> std::process::Output {
         .args(args(config, out, threads))
         .output()
         .unwrap()
-}
-
-/// Every whole trial file's contents, without the wall time.
-fn results(dir: &Path) -> BTreeMap<String, serde_json::Value> {
-    let mut out = BTreeMap::new();
-    for entry in std::fs::read_dir(dir.join("trials")).unwrap() {
-        let path = entry.unwrap().path();
-        let name = path.file_name().unwrap().to_string_lossy().into_owned();
-        if name.starts_with(".tmp") {
-            continue;
-        }
-        let mut v: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-        v.as_object_mut().unwrap().remove("wall_seconds");
-        out.insert(name, v);
-    }
-    out
 }
 
 #[test]
@@ -120,25 +107,10 @@ fn a_killed_sweep_resumes_to_the_same_results() {
         .args(args(&config, &resumed, "1"))
         .spawn()
         .unwrap();
-    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
-    let written = || {
-        std::fs::read_dir(resumed.join("trials")).map_or(0, |d| {
-            d.filter(|e| {
-                !e.as_ref()
-                    .unwrap()
-                    .file_name()
-                    .to_string_lossy()
-                    .starts_with(".tmp")
-            })
-            .count()
-        })
-    };
-    while written() < 3 && std::time::Instant::now() < deadline {
-        std::thread::sleep(std::time::Duration::from_millis(1));
-    }
+    wait_for_trials(&resumed, 3);
     child.kill().unwrap(); // SIGKILL, as `kill -9`
     child.wait().unwrap();
-    let at_kill = written();
+    let at_kill = wait_for_trials(&resumed, 0);
     assert!((3..12).contains(&at_kill), "{at_kill} trials when killed");
     assert!(sweep(&config, &resumed, "2").status.success());
     assert_eq!(results(&full), results(&resumed));

@@ -173,6 +173,15 @@ impl Sweep {
     }
 }
 
+/// Settings as `key=value, ...`.
+pub(crate) fn describe(settings: &[(&Axis, usize)]) -> String {
+    settings
+        .iter()
+        .map(|(a, i)| format!("{}={}", a.name(), a.values[*i]))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// `config` with every key of every axis set to the point's value.
 pub fn derive(config: &LearnConfig, settings: &[(&Axis, usize)]) -> Result<LearnConfig, String> {
     let mut c = config.clone();
@@ -252,22 +261,14 @@ pub(crate) fn check(
             ));
         };
         for combo in combinations(rest) {
-            let fixed: Vec<String> = rest
-                .iter()
-                .zip(&combo)
-                .map(|(a, &i)| format!("{}={}", a.name(), a.values[i]))
-                .collect();
+            let fixed: Vec<(&Axis, usize)> = rest.iter().zip(combo.iter().copied()).collect();
             let mut points = Vec::new();
             for i in 0..first.raw.len() {
                 let mut settings: Vec<(&Axis, usize)> = vec![(first, i)];
-                settings.extend(rest.iter().zip(combo.iter().copied()));
+                settings.extend(fixed.iter().copied());
                 let derived = derive(config, &settings)?;
-                let what: Vec<String> = settings
-                    .iter()
-                    .map(|(a, i)| format!("{}={}", a.name(), a.values[*i]))
-                    .collect();
                 points.push(Condition {
-                    name: format!("{} [{}]", base.name, what.join(", ")),
+                    name: format!("{} [{}]", base.name, describe(&settings)),
                     panel: base.panel.clone(),
                     trials,
                     subject: Subject::Learn(derived),
@@ -277,7 +278,7 @@ pub(crate) fn check(
             }
             lines.push(SweepLine {
                 base: crate::catalogue::label(base),
-                fixed: fixed.join(", "),
+                fixed: describe(&fixed),
                 points,
             });
         }

@@ -18,7 +18,7 @@
 //! (the first in grid order on a tie); never a verdict.
 
 use crate::catalogue::{Condition, Scale, Subject};
-use crate::sensitivity::{combinations, derive, Axis};
+use crate::sensitivity::{combinations, derive, describe, Axis};
 use serde::{Deserialize, Serialize};
 use srmr_lattice::InputError;
 use srmr_learn::LearnConfig;
@@ -92,12 +92,9 @@ impl Tuning {
 
     /// The chosen values as `key=value, ...`.
     pub fn chosen_text(&self) -> String {
-        self.axes
-            .iter()
-            .zip(&self.chosen)
-            .map(|(a, &i)| format!("{}={}", a.name(), a.values[i]))
-            .collect::<Vec<_>>()
-            .join(", ")
+        let settings: Vec<(&Axis, usize)> =
+            self.axes.iter().zip(self.chosen.iter().copied()).collect();
+        describe(&settings)
     }
 }
 
@@ -175,12 +172,8 @@ pub fn parse(text: &str, file: &str, scale: Scale) -> Result<Vec<Tuning>, InputE
         for p in &points {
             let settings: Vec<(&Axis, usize)> = axes.iter().zip(p.iter().copied()).collect();
             let config = derive(&base, &settings).map_err(at)?;
-            let what: Vec<String> = settings
-                .iter()
-                .map(|(a, i)| format!("{}={}", a.name(), a.values[*i]))
-                .collect();
             pilot.push(Condition {
-                name: format!("pilot {} [{}]", t.name, what.join(", ")),
+                name: format!("pilot {} [{}]", t.name, describe(&settings)),
                 panel: String::new(),
                 trials,
                 subject: Subject::Learn(config),
