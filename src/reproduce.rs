@@ -79,7 +79,7 @@ pub fn run(args: &ReproduceArgs, out: &mut dyn Write) -> Result<()> {
     if args.pilot {
         jobs.extend(pilot_jobs(&tunings));
     }
-    let sweep = Sweep {
+    let batch = Batch {
         dir: &dir,
         scale,
         experiments: &experiments,
@@ -88,11 +88,11 @@ pub fn run(args: &ReproduceArgs, out: &mut dyn Write) -> Result<()> {
         threads,
         quiet: args.quiet,
     };
-    sweep.run(out, &paper, &tunings)
+    batch.run(out, &paper, &tunings)
 }
 
 /// Trials to run into a results directory, and the report to write after.
-pub struct Sweep<'a> {
+pub struct Batch<'a> {
     pub dir: &'a Path,
     pub scale: Scale,
     pub experiments: &'a [Experiment],
@@ -102,7 +102,7 @@ pub struct Sweep<'a> {
     pub quiet: bool,
 }
 
-impl Sweep<'_> {
+impl Batch<'_> {
     /// Opens the directory (refusing one made by another definition), runs
     /// this shard's trials not yet there, and writes the report.
     pub fn run(self, out: &mut dyn Write, paper: &PaperResults, tunings: &[Tuning]) -> Result<()> {

@@ -4,7 +4,7 @@
 
 use crate::cli::SweepArgs;
 use crate::config;
-use crate::reproduce::{parse_shard, threads, Sweep};
+use crate::reproduce::{parse_shard, threads, Batch};
 use anyhow::{anyhow, bail, Result};
 use srmr_lab::catalogue::MAX_TRIALS;
 use srmr_lab::paper::PaperResults;
@@ -139,7 +139,7 @@ pub fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<()> {
     }
     srmr_lab::store::open(&args.out, Scale::Paper, &experiments)?;
     srmr_lab::files::write_atomic(&path, text.as_bytes())?;
-    Sweep {
+    Batch {
         dir: &args.out,
         scale: Scale::Paper,
         experiments: &experiments,

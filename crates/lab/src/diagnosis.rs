@@ -252,7 +252,7 @@ pub(crate) fn sweeps(
                 let _ = writeln!(
                     out,
                     "| {name} | {} | {} | {} | {} | {} | {} |",
-                    axis.values[i],
+                    axis.label(i),
                     l.records.len(),
                     ms(&learning),
                     ms(&l.reward(test)),
@@ -283,76 +283,12 @@ pub(crate) fn sweeps(
         })? {
             let _ = writeln!(out, "![{} sweep {}]({name})\n", e.id, k + 1);
         }
-        // The paper's checks at each value.
-        let mut rows: Vec<(String, Vec<Option<bool>>)> = Vec::new();
-        let note = |id: &str, i: usize, pass: bool, rows: &mut Vec<(String, Vec<Option<bool>>)>| {
-            let row = match rows.iter().position(|r| r.0 == id) {
-                Some(r) => r,
-                None => {
-                    rows.push((id.to_string(), vec![None; axis.values.len()]));
-                    rows.len() - 1
-                }
-            };
-            rows[row].1[i] = Some(pass);
-        };
-        for (li, line) in sweep.lines.iter().enumerate() {
-            let Some(base) = find(&e.conditions, &line.base) else {
-                continue;
-            };
-            for (i, l) in lines[li].iter().enumerate() {
-                if l.records.is_empty() {
-                    continue;
-                }
-                for c in &e.compare {
-                    let (Some(a), Some(b)) = (find(&e.conditions, &c.a), find(&e.conditions, &c.b))
-                    else {
-                        continue;
-                    };
-                    let line_of = |cond: &crate::Condition| {
-                        sweep
-                            .lines
-                            .iter()
-                            .position(|o| o.base == label(cond) && o.fixed == line.fixed)
-                    };
-                    // The other side at the same value when it is swept too,
-                    // else its own trials.
-                    let main_of =
-                        |cond: &crate::Condition| main.iter().find(|m| m.condition == cond);
-                    let pair = if label(a) == line.base {
-                        line_of(b)
-                            .map(|k| &lines[k][i])
-                            .or_else(|| main_of(b))
-                            .map(|lb| (l, lb))
-                    } else if label(b) == line.base && line_of(a).is_none() {
-                        main_of(a).map(|la| (la, l))
-                    } else {
-                        None
-                    };
-                    let Some((la, lb)) = pair else { continue };
-                    if la.records.is_empty() || lb.records.is_empty() {
-                        continue;
-                    }
-                    let (_, check) = compare_check(c, la, lb, test);
-                    note(&key(&check, &line.fixed), i, check.pass, &mut rows);
-                }
-                for (ti, t) in e.tests.iter().enumerate() {
-                    let Some(p) = stuck_reference(base, ti, paper) else {
-                        continue;
-                    };
-                    let stuck = l.stuck(t);
-                    if stuck.is_empty() {
-                        continue;
-                    }
-                    let check = stuck_check(base, &t.for_subject(&base.subject), &stuck, p);
-                    note(&key(&check, &line.fixed), i, check.pass, &mut rows);
-                }
-            }
-        }
+        let rows = checks_at_points(e, sweep, &lines, main, paper);
         if !rows.is_empty() {
             let _ = writeln!(
                 out,
                 "The paper's checks at each value (✓ agrees, ✗ differs, – not run). A point with fewer trials than the experiment's own condition tests with less power, which favours a claim of no difference (≈).\n\n| check | {} |\n|---|{}",
-                axis.values.join(" | "),
+                axis.labels().join(" | "),
                 "---|".repeat(axis.values.len())
             );
             for (id, marks) in &rows {
@@ -368,9 +304,9 @@ pub(crate) fn sweeps(
                 let pick = |want: bool| -> Vec<String> {
                     marks
                         .iter()
-                        .zip(&axis.values)
+                        .zip(axis.labels())
                         .filter(|(m, _)| **m == Some(want))
-                        .map(|(_, v)| v.clone())
+                        .map(|(_, v)| v)
                         .collect()
                 };
                 findings.push(Finding {
@@ -384,6 +320,83 @@ pub(crate) fn sweeps(
         }
     }
     Ok((out, findings))
+}
+
+/// The paper's checks (its claims and stuck numbers) at each value of the
+/// sweep's first axis: per check, agrees, differs, or not run.
+fn checks_at_points(
+    e: &Experiment,
+    sweep: &crate::sensitivity::Sweep,
+    lines: &[Vec<Loaded>],
+    main: &[Loaded],
+    paper: &PaperResults,
+) -> Vec<(String, Vec<Option<bool>>)> {
+    let values = sweep.axes[0].values.len();
+    let test = &e.tests[0];
+    let mut rows: Vec<(String, Vec<Option<bool>>)> = Vec::new();
+    let note = |id: &str, i: usize, pass: bool, rows: &mut Vec<(String, Vec<Option<bool>>)>| {
+        let row = match rows.iter().position(|r| r.0 == id) {
+            Some(r) => r,
+            None => {
+                rows.push((id.to_string(), vec![None; values]));
+                rows.len() - 1
+            }
+        };
+        rows[row].1[i] = Some(pass);
+    };
+    for (li, line) in sweep.lines.iter().enumerate() {
+        let Some(base) = find(&e.conditions, &line.base) else {
+            continue;
+        };
+        for (i, l) in lines[li].iter().enumerate() {
+            if l.records.is_empty() {
+                continue;
+            }
+            for c in &e.compare {
+                let (Some(a), Some(b)) = (find(&e.conditions, &c.a), find(&e.conditions, &c.b))
+                else {
+                    continue;
+                };
+                let line_of = |cond: &crate::Condition| {
+                    sweep
+                        .lines
+                        .iter()
+                        .position(|o| o.base == label(cond) && o.fixed == line.fixed)
+                };
+                // The other side at the same value when it is swept too,
+                // else its own trials.
+                let main_of = |cond: &crate::Condition| main.iter().find(|m| m.condition == cond);
+                let pair = if label(a) == line.base {
+                    line_of(b)
+                        .map(|k| &lines[k][i])
+                        .or_else(|| main_of(b))
+                        .map(|lb| (l, lb))
+                } else if label(b) == line.base && line_of(a).is_none() {
+                    main_of(a).map(|la| (la, l))
+                } else {
+                    None
+                };
+                let Some((la, lb)) = pair else { continue };
+                if la.records.is_empty() || lb.records.is_empty() {
+                    continue;
+                }
+                let (_, check) = compare_check(c, la, lb, test);
+                note(&key(&check, &line.fixed), i, check.pass, &mut rows);
+            }
+            for (ti, t) in e.tests.iter().enumerate() {
+                let Some(p) = stuck_reference(base, ti, paper) else {
+                    continue;
+                };
+                let stuck = l.stuck(t);
+                if stuck.is_empty() {
+                    continue;
+                }
+                let check = stuck_check(base, &t.for_subject(&base.subject), &stuck, p);
+                note(&key(&check, &line.fixed), i, check.pass, &mut rows);
+            }
+        }
+    }
+    rows
 }
 
 /// A check's id at a sweep point with further axes fixed.

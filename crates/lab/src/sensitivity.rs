@@ -71,10 +71,7 @@ enum Keys {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Axis {
     pub keys: Vec<String>,
-    /// The values as TOML text.
-    pub values: Vec<String>,
-    #[serde(skip)]
-    raw: Vec<Value>,
+    pub values: Vec<Value>,
 }
 
 impl Axis {
@@ -86,11 +83,17 @@ impl Axis {
         if values.is_empty() {
             return Err(format!("`{name}`: a sweep needs at least one value"));
         }
-        Ok(Axis {
-            values: values.iter().map(value_text).collect(),
-            keys,
-            raw: values,
-        })
+        Ok(Axis { keys, values })
+    }
+
+    /// Value `i` as TOML text.
+    pub fn label(&self, i: usize) -> String {
+        value_text(&self.values[i])
+    }
+
+    /// Every value as TOML text.
+    pub fn labels(&self) -> Vec<String> {
+        self.values.iter().map(value_text).collect()
     }
 
     pub fn name(&self) -> String {
@@ -102,7 +105,7 @@ impl Axis {
     /// 10 or more), else their positions.
     pub fn positions(&self) -> (Vec<f64>, String) {
         let numbers: Option<Vec<f64>> = self
-            .raw
+            .values
             .iter()
             .map(|v| match v {
                 Value::Integer(i) => Some(*i as f64),
@@ -126,7 +129,7 @@ impl Axis {
             }
             Some(n) => (n, self.name()),
             None => (
-                (0..self.raw.len()).map(|i| i as f64).collect(),
+                (0..self.values.len()).map(|i| i as f64).collect(),
                 format!("{} (values in the table)", self.name()),
             ),
         }
@@ -177,7 +180,7 @@ impl Sweep {
 pub(crate) fn describe(settings: &[(&Axis, usize)]) -> String {
     settings
         .iter()
-        .map(|(a, i)| format!("{}={}", a.name(), a.values[*i]))
+        .map(|(a, i)| format!("{}={}", a.name(), a.label(*i)))
         .collect::<Vec<_>>()
         .join(", ")
 }
@@ -187,7 +190,7 @@ pub fn derive(config: &LearnConfig, settings: &[(&Axis, usize)]) -> Result<Learn
     let mut c = config.clone();
     for (axis, i) in settings {
         for key in &axis.keys {
-            c = c.with(key, &axis.raw[*i]).map_err(|e| e.to_string())?;
+            c = c.with(key, &axis.values[*i]).map_err(|e| e.to_string())?;
         }
     }
     Ok(c)
@@ -198,7 +201,7 @@ pub(crate) fn combinations(axes: &[Axis]) -> Vec<Vec<usize>> {
     axes.iter().fold(vec![Vec::new()], |acc, axis| {
         acc.into_iter()
             .flat_map(|prefix| {
-                (0..axis.raw.len()).map(move |i| {
+                (0..axis.values.len()).map(move |i| {
                     let mut p = prefix.clone();
                     p.push(i);
                     p
@@ -263,7 +266,7 @@ pub(crate) fn check(
         for combo in combinations(rest) {
             let fixed: Vec<(&Axis, usize)> = rest.iter().zip(combo.iter().copied()).collect();
             let mut points = Vec::new();
-            for i in 0..first.raw.len() {
+            for i in 0..first.values.len() {
                 let mut settings: Vec<(&Axis, usize)> = vec![(first, i)];
                 settings.extend(fixed.iter().copied());
                 let derived = derive(config, &settings)?;

@@ -15,7 +15,7 @@
 //! per pattern and loads back without dead rules.
 
 use crate::config::TestProtocol;
-use crate::evaluate::{mean_sd, test_run, PolicyController, TestRun, RECURRENCE_FACTOR};
+use crate::evaluate::{mean_sd, test_run, PolicyController, TestRun};
 use crate::file::PolicyFile;
 use crate::policy::Policy;
 use crate::space::ObservationSpace;
@@ -95,16 +95,14 @@ struct Counting<'a, C> {
     policies: &'a [Policy],
     /// `counts[k][o]`: turns on which policy `k` met observation `o`.
     counts: Vec<Vec<u64>>,
-    /// Turns of a test run's `T` steps: the turns after them, of the
-    /// continuation that decides the shape criterion, are not counted.
-    counted: u64,
-    turn: u64,
+    /// The test's `T`: the steps after it, which only decide the shape
+    /// criterion, are not counted.
+    steps: usize,
 }
 
 impl<C: Controller> Controller for Counting<'_, C> {
     fn choose<R: Rng + ?Sized>(&mut self, turn: &Turn<'_>, rng: &mut R) -> Action {
-        // Each test run asks for `counted` turns, then `RECURRENCE_FACTOR - 1` times as many.
-        if self.turn % (self.counted * RECURRENCE_FACTOR as u64) < self.counted {
+        if turn.t < self.steps {
             // The policy that acts, as `PolicyController` picks it.
             let k = if self.policies.len() == 1 {
                 0
@@ -113,7 +111,6 @@ impl<C: Controller> Controller for Counting<'_, C> {
             };
             self.counts[k][self.policies[k].space.observe(turn)] += 1;
         }
-        self.turn += 1;
         self.inner.choose(turn, rng)
     }
 }
@@ -157,8 +154,7 @@ pub fn distill_with(
         inner: PolicyController::new(policies.to_vec(), false),
         policies,
         counts: policies.iter().map(|p| vec![0; p.space.size()]).collect(),
-        counted: (protocol.steps as u64 * start.len() as u64).max(1),
-        turn: 0,
+        steps: protocol.steps,
     };
     let mut greedy = PolicyController::new(policies.to_vec(), true);
     let permute = policies.len() > 1;

@@ -5,7 +5,9 @@ use crate::policy::{policy_for, Policy};
 use crate::sampling::PolicyCache;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
-use srmr_lattice::{stream, Action, Cell, Controller, Episode, Observer, Robot, Turn};
+use srmr_lattice::{
+    stream, Action, Cell, Controller, Episode, EpisodeResult, Observer, Robot, Turn,
+};
 
 /// One test run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -86,26 +88,60 @@ impl Controller for PolicyController {
     }
 }
 
-/// Centre of mass and the configuration's hash after every step.
-#[derive(Default)]
-struct Progress {
+/// What a test run watches: the centre of mass over its first `steps`
+/// steps, each module's `x` at the start and at step `steps` (the reward),
+/// and the configuration's hash after every step of the whole run.
+struct Watch {
+    steps: usize,
+    start_x: Vec<i32>,
+    end_x: Vec<i32>,
     centroids: Vec<f64>,
     shapes: Vec<u64>,
 }
 
-impl Progress {
-    fn record(&mut self, robot: &Robot) {
-        self.centroids.push(robot.centroid_x());
+impl Watch {
+    fn new(steps: usize) -> Watch {
+        Watch {
+            steps,
+            start_x: Vec::new(),
+            end_x: Vec::new(),
+            centroids: Vec::with_capacity(steps + 1),
+            shapes: Vec::with_capacity(RECURRENCE_FACTOR * steps + 1),
+        }
+    }
+
+    /// After step `step` (0: the start).
+    fn record(&mut self, step: usize, robot: &Robot) {
+        if step <= self.steps {
+            self.centroids.push(robot.centroid_x());
+        }
+        if step == self.steps {
+            self.end_x = robot.cells().iter().map(|c| c.x).collect();
+        }
         self.shapes.push(shape_hash(robot));
+    }
+
+    /// The reward of the first `steps` steps, as [`EpisodeResult::reward`] of a run that long.
+    fn reward(&self) -> f64 {
+        EpisodeResult {
+            displacement: self
+                .end_x
+                .iter()
+                .zip(&self.start_x)
+                .map(|(x, x0)| x - x0)
+                .collect(),
+        }
+        .reward()
     }
 }
 
-impl Observer for Progress {
+impl Observer for Watch {
     fn start(&mut self, robot: &Robot) {
-        self.record(robot);
+        self.start_x = robot.cells().iter().map(|c| c.x).collect();
+        self.record(0, robot);
     }
-    fn step_end(&mut self, _t: usize, robot: &Robot) {
-        self.record(robot);
+    fn step_end(&mut self, t: usize, robot: &Robot) {
+        self.record(t + 1, robot);
     }
 }
 
@@ -182,6 +218,8 @@ pub fn test_run<S: Controller, G: Controller>(
     permute: bool,
     k: u64,
 ) -> TestRun {
+    // One run of `RECURRENCE_FACTOR * T` steps: its first `T` steps are the
+    // test run (reward, progress); all of it decides the shape criterion.
     let episode = Episode {
         steps: protocol.steps,
         order: protocol.order,
@@ -191,26 +229,14 @@ pub fn test_run<S: Controller, G: Controller>(
     if permute {
         robot.shuffle_modules(&mut rng);
     }
-    let mut progress = Progress::default();
-    let reward = episode
-        .run(&mut robot, sampled, &mut rng, &mut progress)
-        .reward();
-    let stuck = is_stuck(&progress.centroids);
-    let advances = advance_windows(protocol.steps).map(|w| {
-        let c = &progress.centroids;
-        c[c.len() - 1] - c[c.len() - 1 - w]
-    });
-    progress.centroids = Vec::new();
-    // The same run goes on (same robot, same stream) for the shape criterion.
-    let mut more = Progress::default();
+    let mut watch = Watch::new(protocol.steps);
     Episode {
-        steps: (RECURRENCE_FACTOR - 1) * protocol.steps,
+        steps: RECURRENCE_FACTOR * protocol.steps,
         ..episode
     }
-    .run(&mut robot, sampled, &mut rng, &mut more);
-    let mut shapes = progress.shapes;
-    shapes.extend_from_slice(&more.shapes[1..]);
-    let recurrent = is_recurrent(&shapes, protocol.steps);
+    .run(&mut robot, sampled, &mut rng, &mut watch);
+    let c = &watch.centroids;
+    let advances = advance_windows(protocol.steps).map(|w| c[c.len() - 1] - c[c.len() - 1 - w]);
     let mut rng = stream(seed, 2 * k + 1);
     let mut robot = start.clone();
     if permute {
@@ -219,10 +245,10 @@ pub fn test_run<S: Controller, G: Controller>(
     let mut stall = Stall::default();
     episode.run(&mut robot, greedy, &mut rng, &mut stall);
     TestRun {
-        reward,
-        stuck,
+        reward: watch.reward(),
+        stuck: is_stuck(&watch.centroids),
         frozen: stall.frozen,
-        recurrent,
+        recurrent: is_recurrent(&watch.shapes, protocol.steps),
         advances,
     }
 }
