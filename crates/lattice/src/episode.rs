@@ -97,6 +97,13 @@ impl<'a> Turn<'a> {
         Observation::from_neighbourhood(Neighbourhood(self.ring))
     }
 
+    /// Which of the eight cells around the module are ground or obstacles,
+    /// in the bit order of the Moore observation (`moore-blocked`).
+    #[inline]
+    pub fn blocked(&self) -> u8 {
+        self.robot.blocked_around(self.module).0
+    }
+
     /// The 12-bit extended observation.
     pub fn extended(&self) -> ExtendedObservation {
         self.robot.observe_extended(self.module)

@@ -12,6 +12,7 @@ use crate::limits::MAX_GRID_CELLS;
 
 pub(crate) const EMPTY: u8 = 0;
 pub(crate) const MODULE: u8 = 1;
+/// Ground (`y < 0`) or an obstacle: blocks moves, is no substrate.
 pub(crate) const GROUND: u8 = 2;
 /// Marks a module that a connectivity search has reached; cleared when the
 /// search ends.
@@ -42,22 +43,27 @@ pub(crate) struct TooLarge {
 }
 
 impl Grid {
-    /// A grid holding `modules` (at least one), with room to move East,
-    /// West and North; an error, before anything is allocated, when even
-    /// the margins alone would pass [`MAX_GRID_CELLS`].
-    pub(crate) fn covering(modules: &[Cell]) -> Result<Grid, TooLarge> {
+    /// A grid holding `modules` (at least one) and the `obstacles` inside
+    /// it, with room to move East, West and North; an error, before
+    /// anything is allocated, when even the margins alone would pass
+    /// [`MAX_GRID_CELLS`].
+    pub(crate) fn covering(modules: &[Cell], obstacles: &[Cell]) -> Result<Grid, TooLarge> {
         let n = modules.len().min(i32::MAX as usize) as i32;
         let min_x = modules.iter().map(|c| c.x).min().unwrap_or(0);
         let max_x = modules.iter().map(|c| c.x).max().unwrap_or(0);
         let max_y = modules.iter().map(|c| c.y).max().unwrap_or(0);
         // (pad beyond the bounding box on each side, width, height) with
         // `room` to move, or the margins alone. A valid robot of `n` modules
-        // never rises above `y = n - 1`.
+        // never rises above `y = n - 1` over the highest obstacle.
+        let lift = obstacles.iter().map(|c| c.y + 1).max().unwrap_or(0);
         let size = |room: Option<i32>| {
             let (pad, top) = match room {
                 Some(room) => (
                     MARGIN + 16 + n.min(room),
-                    i64::from(max_y).max(i64::from(n - 1).min(i64::from(max_y) + i64::from(room))),
+                    i64::from(max_y).max(
+                        (i64::from(n - 1) + i64::from(lift))
+                            .min(i64::from(max_y) + i64::from(room)),
+                    ),
                 ),
                 None => (MARGIN, i64::from(max_y)),
             };
@@ -84,6 +90,12 @@ impl Grid {
             height,
             cells,
         };
+        for &c in obstacles {
+            if grid.contains(c) {
+                let i = grid.index(c);
+                grid.cells[i] = GROUND;
+            }
+        }
         for &c in modules {
             let i = grid.index(c);
             grid.cells[i] = MODULE;
@@ -111,6 +123,12 @@ impl Grid {
         self.contains(c) && self.cells[self.index(c)] & MODULE != 0
     }
 
+    /// Whether `c` is ground or an obstacle, for a cell within two of a module.
+    #[inline]
+    pub(crate) fn solid_at(&self, i: usize) -> bool {
+        self.cells[i] & GROUND != 0
+    }
+
     /// Whether a module at `c` still has the full margin around it.
     #[inline]
     pub(crate) fn has_margin(&self, c: Cell) -> bool {
@@ -134,5 +152,22 @@ impl Grid {
             | occ(i - w - 1) << 5
             | occ(i - 1) << 6
             | occ(i + w - 1) << 7
+    }
+
+    /// The ground and obstacle cells among the eight around index `i`, in
+    /// the bit order of [`Grid::ring`].
+    #[inline]
+    pub(crate) fn solid_ring(&self, i: usize) -> u8 {
+        let w = self.width as usize;
+        let c = &self.cells;
+        let solid = |j: usize| (c[j] & GROUND) >> 1;
+        solid(i + w)
+            | solid(i + w + 1) << 1
+            | solid(i + 1) << 2
+            | solid(i - w + 1) << 3
+            | solid(i - w) << 4
+            | solid(i - w - 1) << 5
+            | solid(i - 1) << 6
+            | solid(i + w - 1) << 7
     }
 }

@@ -8,7 +8,9 @@
 //!   sees; [`Observation::prescreened`] gives the pre-screened legal actions.
 //! - [`Controller`], [`Episode`], [`TurnOrder`], [`Observer`]: running `T`
 //!   time steps and measuring the reward.
-//! - [`Shape`]: robots read from text files.
+//! - [`Shape`]: robots (and obstacles) read from text files.
+//! - [`Terrain`] and [`TaskSpec`]/[`Task`]: worlds beyond flat ground and
+//!   what the robot is rewarded for (`docs/worlds.md`).
 //! - [`limits`]: the sizes srmr accepts, checked before anything is built.
 //!
 //! Every random choice takes an explicit `rng`; [`SimRng`] is the portable
@@ -42,6 +44,8 @@ mod neighbourhood;
 mod observe;
 mod robot;
 mod shape;
+mod task;
+mod world;
 
 pub use action::{Action, ActionSet, Cell};
 pub use episode::{Controller, Episode, EpisodeResult, Observer, Turn, TurnOrder};
@@ -50,6 +54,8 @@ pub use neighbourhood::{forced_corners, geometric_moves, prescreen, Neighbourhoo
 pub use observe::{ExtendedObservation, Observation, Support};
 pub use robot::{InvalidRobot, Robot};
 pub use shape::{Shape, ShapeError};
+pub use task::{Direction, Rewards, Task, TaskError, TaskSpec};
+pub use world::{Terrain, WorldError, MAX_EXTENT};
 
 /// The portable, seedable generator behind every random choice in srmr.
 pub type SimRng = rand_xoshiro::Xoshiro256PlusPlus;

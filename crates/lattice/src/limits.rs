@@ -26,6 +26,10 @@ pub const MAX_GRID_CELLS: usize = if cfg!(test) {
 /// takes about five seconds.
 pub const MAX_STEPS: usize = 10_000_000;
 
+/// Obstacle cells of a world (a million): terrain generators and shape
+/// files are refused beyond it, before the cells are stored.
+pub const MAX_OBSTACLES: usize = 1_000_000;
+
 /// Bytes of a shape file: 16 MiB, a million-module block many times over.
 pub const MAX_SHAPE_BYTES: u64 = 16 << 20;
 

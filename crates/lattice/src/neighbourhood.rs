@@ -155,6 +155,22 @@ const fn tabulate_moves(ground: bool) -> [ActionSet; 256] {
     t
 }
 
+/// Moves allowed by the slide and convex rules among modules `occ` and
+/// ground or obstacle cells `solid` (disjoint from `occ`), for worlds with
+/// obstacles: a table over both masks, built on first use (128 KiB).
+#[inline]
+pub(crate) fn moves_among(occ: u8, solid: u8) -> ActionSet {
+    static TABLE: std::sync::LazyLock<Box<[ActionSet]>> = std::sync::LazyLock::new(|| {
+        (0..1usize << 16)
+            .map(|m| {
+                let (occ, solid) = ((m >> 8) as u8, m as u8);
+                geometric_moves(occ, occ | solid)
+            })
+            .collect()
+    });
+    TABLE[(occ as usize) << 8 | solid as usize]
+}
+
 /// `MOVES[on_ground_row][occ]`: moves allowed by the slide and convex rules.
 pub(crate) static MOVES: [[ActionSet; 256]; 2] = [tabulate_moves(false), tabulate_moves(true)];
 

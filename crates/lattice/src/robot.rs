@@ -4,9 +4,10 @@
 use crate::action::{Action, ActionSet, Cell};
 use crate::grid::{Grid, EMPTY, MODULE, SEEN};
 use crate::limits::{MAX_GRID_CELLS, MAX_MODULES};
-use crate::neighbourhood::{Neighbourhood, MOVES, RING_LINKS_FACES};
+use crate::neighbourhood::{moves_among, Neighbourhood, MOVES, RING_LINKS_FACES};
 use crate::observe::{ExtendedObservation, Observation, Support};
 use std::collections::{HashSet, VecDeque};
+use std::sync::Arc;
 use thiserror::Error;
 
 /// Why a set of cells is not a valid robot, or not one srmr can hold.
@@ -22,13 +23,21 @@ pub enum InvalidRobot {
     Disconnected(Cell, Cell),
     #[error("no module stands on the ground row y = 0")]
     Floating,
+    #[error("no module is grounded (on the ground row y = 0 or on an obstacle)")]
+    Ungrounded,
+    #[error("module at {0} is on an obstacle")]
+    OnObstacle(Cell),
+    #[error("obstacle at {0} is below the ground (y < 0)")]
+    ObstacleBelowGround(Cell),
     #[error("{0} modules; srmr holds at most {MAX_MODULES}")]
     TooMany(usize),
     #[error("the robot's bounding box with its margins needs {0} cells; srmr's grid holds at most {MAX_GRID_CELLS}")]
     TooLarge(u64),
 }
 
-/// A valid robot: modules on distinct cells, 4-connected, one on `y = 0`.
+/// A valid robot: modules on distinct cells, 4-connected, at least one
+/// grounded (on `y = 0`, or on an obstacle in a world with obstacles:
+/// `docs/worlds.md`), none on an obstacle.
 ///
 /// Module `i` keeps its index for life; [`Robot::try_move`] is the only way
 /// to change the robot, and it keeps it valid.
@@ -46,7 +55,13 @@ pub enum InvalidRobot {
 pub struct Robot {
     cells: Vec<Cell>,
     grid: Grid,
-    on_ground: usize,
+    /// Modules whose cell below is ground or an obstacle.
+    grounded: usize,
+    /// Static blocking cells at `y >= 0`, sorted; shared by clones.
+    obstacles: Arc<[Cell]>,
+    /// Whether there are obstacles: the flat world takes the paper's
+    /// tables, with the ground only below `y = 0`.
+    solid: bool,
     search: Search,
     outgrown: bool,
 }
@@ -63,19 +78,62 @@ impl Robot {
     /// At most [`MAX_MODULES`] modules, in a bounding box whose grid fits
     /// [`MAX_GRID_CELLS`].
     pub fn new(cells: Vec<Cell>) -> Result<Robot, InvalidRobot> {
+        Robot::with_obstacles(cells, Vec::new())
+    }
+
+    /// A robot among static obstacle cells (`docs/worlds.md`), checked for
+    /// validity: no obstacle below the ground, no module on an obstacle,
+    /// some module grounded.
+    pub fn with_obstacles(
+        cells: Vec<Cell>,
+        mut obstacles: Vec<Cell>,
+    ) -> Result<Robot, InvalidRobot> {
         if cells.len() > MAX_MODULES {
             return Err(InvalidRobot::TooMany(cells.len()));
         }
-        validate(&cells)?;
-        let grid = Grid::covering(&cells).map_err(|e| InvalidRobot::TooLarge(e.cells))?;
-        let on_ground = cells.iter().filter(|c| c.y == 0).count();
+        obstacles.sort_unstable();
+        obstacles.dedup();
+        if let Some(&c) = obstacles.iter().find(|c| c.y < 0) {
+            return Err(InvalidRobot::ObstacleBelowGround(c));
+        }
+        validate(&cells, &obstacles)?;
+        let grid =
+            Grid::covering(&cells, &obstacles).map_err(|e| InvalidRobot::TooLarge(e.cells))?;
+        let grounded = cells.iter().filter(|&&c| grounded(c, &obstacles)).count();
         Ok(Robot {
             search: Search::default(),
             cells,
             grid,
-            on_ground,
+            grounded,
+            solid: !obstacles.is_empty(),
+            obstacles: obstacles.into(),
             outgrown: false,
         })
+    }
+
+    /// The obstacle cells, sorted (empty on flat ground).
+    pub fn obstacles(&self) -> &[Cell] {
+        &self.obstacles
+    }
+
+    /// Whether `c` is an obstacle.
+    pub fn is_obstacle(&self, c: Cell) -> bool {
+        self.obstacles.binary_search(&c).is_ok()
+    }
+
+    /// Whether `c` blocks moves: the ground (`y < 0`) or an obstacle.
+    pub fn is_blocked(&self, c: Cell) -> bool {
+        c.y < 0 || self.is_obstacle(c)
+    }
+
+    /// Whether the module stands on the ground or on an obstacle.
+    pub fn is_grounded(&self, module: usize) -> bool {
+        self.grounded_at(self.grid.index(self.cells[module]))
+    }
+
+    /// The same robot on the same cells with other obstacles, checked again.
+    pub fn among(&self, obstacles: Vec<Cell>) -> Result<Robot, InvalidRobot> {
+        Robot::with_obstacles(self.cells.clone(), obstacles)
     }
 
     /// The start block of SPEC section 6: `h = floor(sqrt(n))` rows and
@@ -121,9 +179,20 @@ impl Robot {
         self.cells.iter().map(|c| c.x as f64).sum::<f64>() / self.len() as f64
     }
 
+    /// Mean `y` of the modules.
+    pub fn centroid_y(&self) -> f64 {
+        self.cells.iter().map(|c| c.y as f64).sum::<f64>() / self.len() as f64
+    }
+
     /// True occupancy of the eight cells around a module.
     pub fn neighbourhood(&self, module: usize) -> Neighbourhood {
         Neighbourhood(self.grid.ring(self.grid.index(self.cells[module])))
+    }
+
+    /// Which of the eight cells around a module are ground or obstacles
+    /// (the `moore-blocked` observation's extra bits, `docs/worlds.md`).
+    pub fn blocked_around(&self, module: usize) -> Neighbourhood {
+        Neighbourhood(self.grid.solid_ring(self.grid.index(self.cells[module])))
     }
 
     /// The module's 8-bit Moore observation (SPEC section 4).
@@ -157,12 +226,14 @@ impl Robot {
         if !self.grid.occupied(below) {
             return false;
         }
+        // A module standing on the ground or an obstacle is supported.
+        let grounded = |c: Cell| self.grounded_at(self.grid.index(c));
         match protocol {
-            Support::OneHop => below.y != 0 && !self.grid.occupied(below.offset((0, -1))),
+            Support::OneHop => !grounded(below) && !self.grid.occupied(below.offset((0, -1))),
             Support::MultiHop => {
                 let mut c = below;
                 while self.grid.occupied(c) {
-                    if c.y == 0 {
+                    if grounded(c) {
                         return false;
                     }
                     c = c.offset((0, -1));
@@ -202,14 +273,25 @@ impl Robot {
         let p = self.cells[module];
         let i = self.grid.index(p);
         let ring = self.grid.ring(i);
-        let geometric = MOVES[(p.y == 0) as usize][ring as usize];
+        let geometric = self.geometric(p, i, ring);
         if geometric.is_empty() || !RING_LINKS_FACES[ring as usize] && is_cut(i, ring) {
             return ActionSet::EMPTY;
         }
         geometric
             .iter()
-            .filter(|&a| self.keeps_ground(p, a))
+            .filter(|&a| self.keeps_ground(p, i, a))
             .collect()
+    }
+
+    /// The moves the slide and convex rules allow the module at `p` (grid
+    /// index `i`, ring `ring`), connectivity and grounding aside.
+    #[inline]
+    fn geometric(&self, p: Cell, i: usize, ring: u8) -> ActionSet {
+        if self.solid {
+            moves_among(ring, self.grid.solid_ring(i))
+        } else {
+            MOVES[(p.y == 0) as usize][ring as usize]
+        }
     }
 
     /// Whether each module is a cut module: the rest of the robot would not
@@ -283,9 +365,7 @@ impl Robot {
             return None;
         }
         let p = self.cells[module];
-        if !MOVES[(p.y == 0) as usize][ring as usize].contains(action)
-            || !self.keeps_ground(p, action)
-        {
+        if !self.geometric(p, i, ring).contains(action) || !self.keeps_ground(p, i, action) {
             return None;
         }
         if !RING_LINKS_FACES[ring as usize] && !self.links_faces(i, ring) {
@@ -296,7 +376,7 @@ impl Robot {
         let ti = self.grid.index(t);
         self.grid.cells[ti] = MODULE;
         self.cells[module] = t;
-        self.on_ground = self.on_ground + (t.y == 0) as usize - (p.y == 0) as usize;
+        self.grounded = self.grounded + self.on_ground(t, ti) - self.on_ground(p, i);
         if !self.grid.has_margin(t) && !self.regrow(module, p, i) {
             return None;
         }
@@ -310,7 +390,7 @@ impl Robot {
     #[cold]
     #[inline(never)]
     fn regrow(&mut self, module: usize, p: Cell, i: usize) -> bool {
-        match Grid::covering(&self.cells) {
+        match Grid::covering(&self.cells, &self.obstacles) {
             Ok(grid) => {
                 self.grid = grid;
                 true
@@ -321,7 +401,7 @@ impl Robot {
                 self.grid.cells[ti] = EMPTY;
                 self.grid.cells[i] = MODULE;
                 self.cells[module] = p;
-                self.on_ground = self.on_ground + (p.y == 0) as usize - (t.y == 0) as usize;
+                self.grounded = self.grounded + self.on_ground(p, i) - self.on_ground(t, ti);
                 self.outgrown = true;
                 false
             }
@@ -354,10 +434,38 @@ impl Robot {
         (i, self.grid.ring(i))
     }
 
-    /// The last module on the ground may not leave it.
+    /// Whether the module at grid index `i` stands on the ground or an
+    /// obstacle.
     #[inline]
-    fn keeps_ground(&self, p: Cell, action: Action) -> bool {
-        !(p.y == 0 && action.offset().1 > 0 && self.on_ground == 1)
+    fn grounded_at(&self, i: usize) -> bool {
+        self.grid.solid_at(i - self.grid.width as usize)
+    }
+
+    /// Whether a module at `c` (grid index `i`) is grounded, as 0 or 1; on
+    /// flat ground without reading the grid.
+    #[inline]
+    fn on_ground(&self, c: Cell, i: usize) -> usize {
+        if self.solid {
+            self.grounded_at(i) as usize
+        } else {
+            (c.y == 0) as usize
+        }
+    }
+
+    /// The last grounded module may not leave the ground or obstacle it
+    /// stands on for a cell that is not grounded.
+    #[inline]
+    fn keeps_ground(&self, p: Cell, i: usize, action: Action) -> bool {
+        if !self.solid {
+            // Flat ground: grounded is `y = 0`, and a move from it stays
+            // there unless it goes up.
+            return !(p.y == 0 && action.offset().1 > 0 && self.grounded == 1);
+        }
+        if self.grounded > 1 || !self.grounded_at(i) {
+            return true;
+        }
+        let t = p.offset(action.offset());
+        self.grounded_at(self.grid.index(t))
     }
 
     /// Randomly permutes the modules over the cells they occupy (the robot's
@@ -370,7 +478,7 @@ impl Robot {
 
     /// Checks validity from scratch (for tests and assertions).
     pub fn is_valid(&self) -> bool {
-        validate(&self.cells).is_ok()
+        validate(&self.cells, &self.obstacles).is_ok()
     }
 }
 
@@ -467,12 +575,20 @@ pub(crate) fn block_cells(n: usize) -> Vec<Cell> {
         .collect()
 }
 
-fn validate(cells: &[Cell]) -> Result<(), InvalidRobot> {
+/// Whether a module at `c` stands on the ground or on one of `obstacles` (sorted).
+fn grounded(c: Cell, obstacles: &[Cell]) -> bool {
+    c.y == 0 || obstacles.binary_search(&c.offset((0, -1))).is_ok()
+}
+
+fn validate(cells: &[Cell], obstacles: &[Cell]) -> Result<(), InvalidRobot> {
     let first = *cells.first().ok_or(InvalidRobot::Empty)?;
     let mut set = HashSet::with_capacity(cells.len());
     for &c in cells {
         if c.y < 0 {
             return Err(InvalidRobot::BelowGround(c));
+        }
+        if obstacles.binary_search(&c).is_ok() {
+            return Err(InvalidRobot::OnObstacle(c));
         }
         if !set.insert(c) {
             return Err(InvalidRobot::Duplicate(c));
@@ -491,8 +607,12 @@ fn validate(cells: &[Cell]) -> Result<(), InvalidRobot> {
     if let Some(&cut) = cells.iter().find(|c| !seen.contains(c)) {
         return Err(InvalidRobot::Disconnected(cut, first));
     }
-    if !cells.iter().any(|c| c.y == 0) {
-        return Err(InvalidRobot::Floating);
+    if !cells.iter().any(|&c| grounded(c, obstacles)) {
+        return Err(if obstacles.is_empty() {
+            InvalidRobot::Floating
+        } else {
+            InvalidRobot::Ungrounded
+        });
     }
     Ok(())
 }

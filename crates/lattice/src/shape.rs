@@ -1,5 +1,6 @@
 //! Robots as text: one line per row, top row first, the last non-blank line
-//! is `y = 0`; `#` is a module, `.` or a space is empty; column 0 is `x = 0`.
+//! is `y = 0`; `#` is a module, `X` an obstacle (`docs/worlds.md`), `.` or a
+//! space is empty; column 0 is `x = 0`.
 //!
 //! ```
 //! use srmr_lattice::Shape;
@@ -10,7 +11,7 @@
 
 use crate::action::Cell;
 use crate::input::InputError;
-use crate::limits::{MAX_MODULES, MAX_SHAPE_BYTES};
+use crate::limits::{MAX_MODULES, MAX_OBSTACLES, MAX_SHAPE_BYTES};
 use crate::robot::{InvalidRobot, Robot};
 use std::path::Path;
 
@@ -46,6 +47,7 @@ impl Shape {
         };
         // Cells with the line each came from, bottom row first, West to East.
         let mut found: Vec<(Cell, usize)> = Vec::new();
+        let mut obstacles: Vec<Cell> = Vec::new();
         for (row, line) in lines().enumerate().take(bottom + 1) {
             let y = (bottom - row) as i32;
             for (x, ch) in line.chars().enumerate() {
@@ -57,12 +59,19 @@ impl Shape {
                         ))
                     }
                     '#' => found.push((Cell::new(x as i32, y), row + 1)),
+                    'X' if obstacles.len() == MAX_OBSTACLES => {
+                        return Err(error(
+                            row + 1,
+                            format!("more than {MAX_OBSTACLES} obstacle cells, the most srmr holds"),
+                        ))
+                    }
+                    'X' => obstacles.push(Cell::new(x as i32, y)),
                     '.' | ' ' => {}
                     other => {
                         return Err(error(
                             row + 1,
                             format!(
-                                "unexpected character {other:?} in column {} (use `#` for a module, `.` or space for empty)",
+                                "unexpected character {other:?} in column {} (use `#` for a module, `X` for an obstacle, `.` or space for empty)",
                                 x + 1
                             ),
                         ))
@@ -78,12 +87,16 @@ impl Shape {
                 .find(|&&(f, _)| f == c)
                 .map_or(1, |&(_, line)| line)
         };
-        match Robot::new(cells) {
+        match Robot::with_obstacles(cells, obstacles) {
             Ok(robot) => Ok(Shape { robot }),
             Err(InvalidRobot::Empty) => Err(error(1, "no modules: the file has no `#`".into())),
             Err(InvalidRobot::Floating) => Err(error(
                 bottom + 1,
                 "no module on the bottom row (the last non-blank line is y = 0)".into(),
+            )),
+            Err(InvalidRobot::Ungrounded) => Err(error(
+                bottom + 1,
+                "no module is grounded: none is on the bottom row (the last non-blank line is y = 0) or directly on an obstacle `X`".into(),
             )),
             Err(InvalidRobot::Disconnected(cut, from)) => Err(error(
                 line_of(cut),
@@ -105,6 +118,34 @@ impl Shape {
 
     pub fn into_robot(self) -> Robot {
         self.robot
+    }
+
+    /// The obstacle cells (`X`), sorted.
+    pub fn obstacles(&self) -> &[Cell] {
+        self.robot.obstacles()
+    }
+
+    /// Draws modules and obstacles in the shape format, with absolute
+    /// columns (column 0 is `x = 0`) unless some cell lies West of `x = 0`
+    /// (then the westmost cell's column is column 0), up to the top row.
+    pub fn render_world(cells: &[Cell], obstacles: &[Cell]) -> String {
+        let all = || cells.iter().chain(obstacles);
+        let Some(min_x) = all().map(|c| c.x).min() else {
+            return String::new();
+        };
+        let min_x = min_x.min(0);
+        let max_x = all().map(|c| c.x).max().unwrap_or(min_x);
+        let max_y = all().map(|c| c.y).max().unwrap_or(0).max(0);
+        let width = (max_x - min_x + 1) as usize;
+        let mut rows = vec![vec!['.'; width]; max_y as usize + 1];
+        for (list, ch) in [(obstacles, 'X'), (cells, '#')] {
+            for c in list {
+                rows[(max_y - c.y) as usize][(c.x - min_x) as usize] = ch;
+            }
+        }
+        rows.into_iter()
+            .map(|r| r.into_iter().collect::<String>() + "\n")
+            .collect()
     }
 
     /// Draws cells in the shape format, from the westmost module's column
@@ -155,6 +196,22 @@ mod tests {
         let e = err("#..\n..#\n");
         assert!(e.problem.contains("not 4-connected"), "{e}");
         assert_eq!(e.to_string(), format!("t.shape:{}: {}", e.line, e.problem));
+    }
+
+    #[test]
+    fn obstacles_are_x_and_a_start_must_be_grounded() {
+        let s = Shape::parse("..XX\n##XX\n", "t").unwrap();
+        assert_eq!(s.cells(), [Cell::new(0, 0), Cell::new(1, 0)]);
+        assert_eq!(s.obstacles().len(), 4);
+        assert_eq!(
+            Shape::render_world(s.cells(), s.obstacles()),
+            "..XX\n##XX\n"
+        );
+        // On top of an obstacle is grounded, above a gap is not.
+        assert!(Shape::parse("#.\nX.\n", "t").is_ok());
+        let e = err("#.\n..\nX.\n");
+        assert_eq!(e.line, 3);
+        assert!(e.problem.contains("grounded"), "{e}");
     }
 
     #[test]
