@@ -101,7 +101,7 @@ fn large(c: &mut Criterion) {
 #[inline(never)]
 fn learning_episode(gaps: &mut Gaps, start: &Robot, episode: &Episode, rng: &mut SimRng) -> f64 {
     let mut robot = start.clone();
-    gaps.learn(&mut robot, episode, 0.0, 1.0, rng).reward()
+    gaps.learn(&mut robot, episode, 0.0, 1.0, rng).robot
 }
 
 /// One episode each: the random controller (what a simulation episode

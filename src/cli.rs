@@ -26,7 +26,7 @@ const LIMITS: &str =
   test runs          1,000,000    trials a condition  10,000    threads  256
   pictures           2^25 module positions kept (frames x modules)
   files              shapes 16 MiB; rules, TOML, manifests 1 MiB; policies, trials 96 MiB
-  values             131,072 parameters a policy; init_scale, partial_strength,
+  values             1,179,648 parameters a policy; init_scale, partial_strength,
                      alpha and beta at most 1e6 in size";
 
 #[derive(Subcommand, Debug)]
@@ -48,11 +48,40 @@ pub enum Command {
     /// Sensitivity sweep: train with config keys set to each value of a grid,
     /// several trials per point, and write a table and plot per key.
     Sweep(SweepArgs),
+    /// Build a world (a terrain around the start block) and print or write it as a shape file.
+    World(WorldCommandArgs),
+}
+
+/// The world and the task (docs/worlds.md).
+#[derive(Args, Debug, Clone, Default)]
+pub struct WorldArgs {
+    /// Terrain: `flat`, `step:height=H[,at=X,length=L]`, `stairs:rise=R,run=W,count=N`,
+    /// `wall:height=H[,thickness=T]`, `tunnel:height=H[,length=L]`,
+    /// `rough:height=H[,length=L,seed=S]` (each with `at=X`), or a shape file with `X` obstacles.
+    #[arg(long, value_name = "SPEC")]
+    pub world: Option<String>,
+    /// Task: `locomotion[:direction=E|W|N|S]`, `goal:x=X,y=Y[,x2=X2,y2=Y2]`,
+    /// or `shape:FILE[,absolute][,dx=DX,dy=DY]` (form the file's `#` cells).
+    #[arg(long, value_name = "SPEC")]
+    pub task: Option<String>,
+}
+
+#[derive(Args, Debug)]
+pub struct WorldCommandArgs {
+    /// The terrain, as for `--world` (e.g. `step:height=2`).
+    pub terrain: String,
+    /// Modules of the start block.
+    #[arg(long, value_name = "N", default_value_t = 15)]
+    pub modules: usize,
+    /// Write the shape file here instead of printing it.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
 pub struct InspectArgs {
-    /// Shape file: one line per row, top row first, `#` a module, `.` or space empty.
+    /// Shape file: one line per row, top row first, `#` a module, `X` an
+    /// obstacle, `.` or space empty.
     pub shape: PathBuf,
     /// Print JSON instead of the picture and table.
     #[arg(long)]
@@ -91,6 +120,8 @@ pub struct RunArgs {
     /// Turn order inside a step: shuffled, fixed or random [default: shuffled, or the policy's test order].
     #[arg(long)]
     pub order: Option<TurnOrder>,
+    #[command(flatten)]
+    pub world: WorldArgs,
 }
 
 #[derive(Args, Debug)]
@@ -140,6 +171,8 @@ pub struct TrainArgs {
     /// centralized or distributed.
     #[arg(long)]
     pub mode: Option<String>,
+    #[command(flatten)]
+    pub world: WorldArgs,
     /// Seed of the trial.
     #[arg(long, value_name = "S", default_value_t = 0)]
     pub seed: u64,

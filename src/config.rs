@@ -18,7 +18,10 @@ pub fn load(path: Option<&Path>, overrides: &[(String, String)]) -> Result<Learn
     };
     // The file alone first, so that its errors carry its line numbers.
     let mut table: Table = toml::from_str(&text).map_err(|e| located(&name, &text, &e))?;
-    toml::from_str::<LearnConfig>(&text).map_err(|e| located(&name, &text, &e))?;
+    let names_file = |t: &Table, key: &str| t.get(key).and_then(|w| w.get("file")).is_some();
+    if !names_file(&table, "world") && !names_file(&table, "task") {
+        toml::from_str::<LearnConfig>(&text).map_err(|e| located(&name, &text, &e))?;
+    }
     for (key, value) in overrides {
         // Config keys are at most two deep (`test.steps`); a deeper one is
         // unknown, and refused before it nests tables.
@@ -31,6 +34,8 @@ pub fn load(path: Option<&Path>, overrides: &[(String, String)]) -> Result<Learn
             .unwrap_or_else(|| Value::String(value.clone()));
         set(&mut table, key, parsed);
     }
+    let base = path.and_then(Path::parent).unwrap_or(Path::new("."));
+    crate::world::inline_files(&mut table, base).map_err(|e| anyhow!("{name}: {e:#}"))?;
     srmr_learn::complete_schedules(&mut table);
     let config: LearnConfig =
         Value::Table(table.clone())

@@ -15,7 +15,17 @@ struct EvalReport {
     sd_reward: f64,
     stuck: usize,
     frozen: usize,
+    /// The task's success measure, mean over the runs (goal: the fraction
+    /// of runs that reached it; shape: the mean fraction of the target
+    /// formed); absent for locomotion.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    success: Option<f64>,
+    /// For a goal: the mean first step at which it was reached, over the
+    /// runs that reached it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    reached_step: Option<f64>,
     modules: usize,
+    obstacles: usize,
     steps: usize,
     order: String,
     seed: u64,
@@ -38,13 +48,13 @@ pub fn run(args: &EvalArgs, out: &mut dyn Write) -> Result<()> {
         runs: args.runs,
         order: config.episode.order,
     };
-    let bar = progress::test_runs(protocol.runs, protocol.steps, config.robot.len());
+    let bar = progress::test_runs(protocol.runs, protocol.steps, config.world.start.len());
     let runs: Vec<TestRun> = (0..protocol.runs)
         .map(|k| {
             let run = test_run(
                 &mut sampled,
                 &mut greedy,
-                &config.robot,
+                &config.world,
                 &protocol,
                 config.seed,
                 config.permute,
@@ -56,12 +66,20 @@ pub fn run(args: &EvalArgs, out: &mut dyn Write) -> Result<()> {
         .collect();
     bar.finish_and_clear();
     let (mean_reward, sd_reward) = mean_sd(&runs);
+    let mean = |v: Vec<f64>| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
     let report = EvalReport {
         mean_reward,
         sd_reward,
         stuck: runs.iter().filter(|r| r.stuck).count(),
         frozen: runs.iter().filter(|r| r.frozen).count(),
-        modules: config.robot.len(),
+        success: mean(runs.iter().filter_map(|r| r.success).collect()),
+        reached_step: mean(
+            runs.iter()
+                .filter_map(|r| r.reached.map(|s| s as f64))
+                .collect(),
+        ),
+        modules: config.world.start.len(),
+        obstacles: config.world.start.obstacles().len(),
         steps: protocol.steps,
         order: protocol.order.to_string(),
         seed: config.seed,
@@ -70,9 +88,14 @@ pub fn run(args: &EvalArgs, out: &mut dyn Write) -> Result<()> {
     if args.json {
         writeln!(out, "{}", serde_json::to_string(&report)?)?;
     } else {
+        let success = match (report.success, report.reached_step) {
+            (Some(s), Some(t)) => format!("; success {s:.2} (reached at step {t:.1} on average)"),
+            (Some(s), None) => format!("; success {s:.2}"),
+            _ => String::new(),
+        };
         writeln!(
             out,
-            "reward {:.3} ± {:.3} (sd) over {} runs; stuck {}, frozen {}  ({} modules, {} steps, order {}, seed {})",
+            "reward {:.3} ± {:.3} (sd) over {} runs; stuck {}, frozen {}{success}  ({} modules, {} steps, order {}, seed {})",
             report.mean_reward,
             report.sd_reward,
             args.runs,

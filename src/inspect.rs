@@ -9,6 +9,9 @@ use std::fmt::Write as _;
 #[derive(Serialize)]
 struct Report {
     modules: Vec<ModuleReport>,
+    /// Obstacle cells; left out on flat ground, as before worlds.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    obstacles: Vec<[i32; 2]>,
 }
 
 #[derive(Serialize)]
@@ -35,6 +38,7 @@ pub fn run(args: &InspectArgs, out: &mut dyn std::io::Write) -> Result<()> {
                 }
             })
             .collect(),
+        obstacles: robot.obstacles().iter().map(|c| [c.x, c.y]).collect(),
     };
     if args.json {
         serde_json::to_writer(&mut *out, &report)?;
@@ -61,15 +65,19 @@ fn label(i: usize) -> char {
 fn render(name: &str, robot: &Robot, report: &Report) -> String {
     let mut out = String::new();
     let cells = robot.cells();
+    let all = || cells.iter().chain(robot.obstacles());
     let (min_x, max_x) = (
-        cells.iter().map(|c| c.x).min().unwrap_or(0),
-        cells.iter().map(|c| c.x).max().unwrap_or(0),
+        all().map(|c| c.x).min().unwrap_or(0),
+        all().map(|c| c.x).max().unwrap_or(0),
     );
-    let max_y = cells.iter().map(|c| c.y).max().unwrap_or(0);
+    let max_y = all().map(|c| c.y).max().unwrap_or(0);
     let _ = writeln!(out, "{name}: {} modules\n", robot.len());
     let (width, height) = ((max_x - min_x + 1) as usize, (max_y + 1) as usize);
     if width.saturating_mul(height) <= PICTURE_CELLS {
         let mut rows = vec![vec!['.'; width]; height];
+        for c in robot.obstacles() {
+            rows[(max_y - c.y) as usize][(c.x - min_x) as usize] = 'X';
+        }
         for (i, c) in cells.iter().enumerate() {
             rows[(max_y - c.y) as usize][(c.x - min_x) as usize] = label(i);
         }

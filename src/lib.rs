@@ -23,6 +23,7 @@ mod rules;
 mod run;
 mod sweep;
 mod train;
+mod world;
 
 pub use cli::Cli;
 pub use limits::{MAX_FRAME_CELLS, MAX_THREADS};
@@ -60,6 +61,7 @@ where
         cli::Command::Reproduce(args) => reproduce::run(args, out),
         cli::Command::Report(args) => reproduce::report(args, out),
         cli::Command::Sweep(args) => sweep::run(args, out),
+        cli::Command::World(args) => world::run(args, out),
     };
     match result.and_then(|()| out.flush().map_err(anyhow::Error::from)) {
         Ok(()) => 0,

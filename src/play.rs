@@ -7,7 +7,7 @@ use crate::progress::{self, Steps, LONG_RUN};
 use crate::run::RunConfig;
 use anyhow::{bail, Result};
 use serde::Serialize;
-use srmr_draw::{animation_gif, film_strip_svg, Frame, Style};
+use srmr_draw::{animation_gif, film_strip_svg, Frame, Scenery, Style};
 use srmr_lab::files::{check_distinct, commit_all, Output};
 use srmr_lattice::{stream, Action, Cell, Observer, Robot};
 use std::io::Write;
@@ -15,11 +15,12 @@ use std::io::Write;
 pub fn run(args: &PlayArgs, out: &mut dyn Write) -> Result<()> {
     let chosen = AnyController::from_args(&args.controller)?;
     let RunConfig {
-        mut robot,
+        world,
         episode,
         seed,
         permute,
     } = RunConfig::from_args(&args.run, &chosen)?;
+    let mut robot = world.start.clone();
     let mut controller = chosen.controller;
     if let Some(frames) = &args.frames {
         if let Some(bad) = frames.iter().find(|&&f| f > episode.steps) {
@@ -74,6 +75,7 @@ pub fn run(args: &PlayArgs, out: &mut dyn Write) -> Result<()> {
         "{bar:40} {pos}/{len} steps, {elapsed} (eta {eta})",
         work < LONG_RUN,
     );
+    let start = robot.cells().to_vec();
     let result = if drawing || args.trace.is_some() {
         let mut watch = Watch {
             frames: drawing.then(Vec::new),
@@ -98,20 +100,28 @@ pub fn run(args: &PlayArgs, out: &mut dyn Write) -> Result<()> {
             frames.iter().filter(|f| steps.contains(&f.step)).collect()
         };
         if args.show {
-            write!(out, "{}", text_frames(&pick((0..=episode.steps).collect())))?;
+            write!(
+                out,
+                "{}",
+                text_frames(&pick((0..=episode.steps).collect()), &world)
+            )?;
         }
+        let style = Style {
+            scenery: Scenery::of(&world.start, &world.task),
+            ..Style::default()
+        };
         if args.svg.is_some() {
             let chosen: Vec<Frame> = pick(evenly_spaced(episode.steps, 6))
                 .into_iter()
                 .cloned()
                 .collect();
             let mut svg = outputs.remove(0);
-            svg.write(film_strip_svg(&chosen, &Style::default())?.as_bytes())?;
+            svg.write(film_strip_svg(&chosen, &style)?.as_bytes())?;
             finished.push(svg);
         }
         if args.gif.is_some() {
             let gif = outputs.remove(0);
-            animation_gif(&frames, &Style::default(), 150, gif.temp_path())?;
+            animation_gif(&frames, &style, 150, gif.temp_path())?;
             finished.push(gif);
         }
         commit_all(finished)?;
@@ -122,10 +132,16 @@ pub fn run(args: &PlayArgs, out: &mut dyn Write) -> Result<()> {
         refuse_outgrown(&robot)?;
         result
     };
+    let (reward, success) = if world.task.is_east() {
+        (result.reward(), None)
+    } else {
+        let r = world.task.rewards(&start, robot.cells()).robot;
+        (r, world.task.success(robot.cells()))
+    };
+    let success = success.map_or(String::new(), |s| format!("  success {s:.2}"));
     writeln!(
         out,
-        "reward {:.3}  ({} modules, {} steps, order {}, seed {})",
-        result.reward(),
+        "reward {reward:.3}{success}  ({} modules, {} steps, order {}, seed {})",
         robot.len(),
         episode.steps,
         episode.order,
@@ -154,21 +170,44 @@ fn evenly_spaced(steps: usize, count: usize) -> Vec<usize> {
     v
 }
 
-/// The frames as text, all over the same window, with the ground below.
-fn text_frames(frames: &[&Frame]) -> String {
+/// The frames as text, all over the same window, with the ground below:
+/// `#` a module, `X` an obstacle, `+` a goal or target cell not yet reached.
+/// The window spans the modules, one column either side, and the
+/// obstacles and outline cells in those columns.
+fn text_frames(frames: &[&Frame], world: &srmr_lattice::World) -> String {
     let all = frames.iter().flat_map(|f| f.cells.iter());
     let (min_x, max_x) = all.clone().fold((i32::MAX, i32::MIN), |(lo, hi), c| {
         (lo.min(c.x), hi.max(c.x))
     });
-    let max_y = all.map(|c| c.y).max().unwrap_or(0);
+    let (min_x, max_x) = if world.start.obstacles().is_empty() && world.task.outline().is_empty() {
+        (min_x, max_x)
+    } else {
+        (min_x - 1, max_x + 1)
+    };
+    let outline = world.task.outline();
+    let scenery = world.start.obstacles().iter().chain(&outline);
+    let max_y = all
+        .map(|c| c.y)
+        .chain(
+            scenery
+                .filter(|c| (min_x..=max_x).contains(&c.x))
+                .map(|c| c.y),
+        )
+        .max()
+        .unwrap_or(0);
     let mut out = String::new();
     for f in frames {
         out += &format!("t = {}\n", f.step);
         for y in (0..=max_y).rev() {
             let row: String = (min_x..=max_x)
                 .map(|x| {
-                    if f.cells.contains(&Cell::new(x, y)) {
+                    let c = Cell::new(x, y);
+                    if f.cells.contains(&c) {
                         '#'
+                    } else if world.start.is_obstacle(c) {
+                        'X'
+                    } else if outline.contains(&c) {
+                        '+'
                     } else {
                         '.'
                     }

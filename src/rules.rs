@@ -5,7 +5,6 @@ use crate::progress;
 use anyhow::{bail, Result};
 use srmr_draw::{rules_svg, Style};
 use srmr_lab::files::Output;
-use srmr_lattice::Robot;
 use srmr_learn::{distill_with, PolicyFile, TestProtocol, MAX_RUNS};
 use std::io::Write;
 
@@ -15,13 +14,13 @@ pub fn run(args: &RulesArgs, out: &mut dyn Write) -> Result<()> {
     }
     let file = PolicyFile::read(&args.policy)?;
     let svg = args.svg.as_deref().map(Output::create).transpose()?;
-    let start = Robot::block(file.config.modules)?;
+    let world = file.config.world();
     let protocol = TestProtocol {
         runs: args.runs,
         ..file.config.test
     };
-    let bar = progress::test_runs(protocol.runs, protocol.steps, start.len());
-    let distilled = distill_with(&file, &start, &protocol, args.seed, args.top, &mut || {
+    let bar = progress::test_runs(protocol.runs, protocol.steps, world.start.len());
+    let distilled = distill_with(&file, &world, &protocol, args.seed, args.top, &mut || {
         bar.inc(1)
     });
     bar.finish_and_clear();

@@ -4,7 +4,6 @@ use crate::cli::TrainArgs;
 use crate::progress;
 use anyhow::{anyhow, Result};
 use srmr_lab::files::{check_distinct, commit_all, Output};
-use srmr_lattice::Robot;
 use srmr_learn::{train, CurvePoint, PolicyFile};
 use std::fmt::Write as _;
 use std::io::Write;
@@ -31,7 +30,21 @@ pub fn run(args: &TrainArgs, out: &mut dyn Write) -> Result<()> {
             .into_iter()
             .filter_map(|(k, v)| Some((k.to_string(), v?))),
     );
-    let config = crate::config::load(args.config.as_deref(), &overrides)?;
+    let mut config = crate::config::load(args.config.as_deref(), &overrides)?;
+    if let Some(spec) = &args.world.world {
+        config.world = crate::world::terrain(spec)?;
+    }
+    if let Some(spec) = &args.world.task {
+        config.task = crate::world::task(spec)?;
+    }
+    if args.world.world.is_some() || args.world.task.is_some() {
+        if let Some(start) = config.world.start() {
+            if args.modules.is_none() {
+                config.modules = start.len();
+            }
+        }
+        config = config.resolve().map_err(|e| anyhow!("{e}"))?;
+    }
     let curve_path = args
         .curve
         .clone()
@@ -43,7 +56,7 @@ pub fn run(args: &TrainArgs, out: &mut dyn Write) -> Result<()> {
         write!(out, "{}", toml::to_string(&config)?)?;
         return Ok(());
     }
-    let start = Robot::block(config.modules)?;
+    let world = config.world();
 
     let bar = progress::bar(
         config.total_episodes(),
@@ -52,7 +65,7 @@ pub fn run(args: &TrainArgs, out: &mut dyn Write) -> Result<()> {
     );
     let started = Instant::now();
     let mut window = std::collections::VecDeque::with_capacity(100);
-    let trained = train(&config, &start, args.seed, |p: &CurvePoint| {
+    let trained = train(&config, &world, args.seed, |p: &CurvePoint| {
         if window.len() == 100 {
             window.pop_front();
         }

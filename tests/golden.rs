@@ -50,12 +50,7 @@ fn digest<C: Controller>(
 /// FNV-1a over the bits of a fixed-seed trial's parameters and curve.
 fn learning_digest(config: LearnConfig, seed: u64) -> u64 {
     let config = config.resolve().unwrap();
-    let trained = train(
-        &config,
-        &Robot::block(config.modules).unwrap(),
-        seed,
-        |_| {},
-    );
+    let trained = train(&config, &config.world(), seed, |_| {});
     let mut d = Digest(0xcbf29ce484222325);
     for policy in &trained.policies {
         policy.theta.iter().for_each(|t| d.eat(t.to_bits() as i64));

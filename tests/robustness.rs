@@ -140,12 +140,18 @@ fn policy_files_are_checked_and_named() {
     let none = edit("none.json", &|v| v["policies"] = serde_json::json!([]));
     refused(&["rules", &none], "none.json:1: 0 policies");
     // More parameters than any policy has are refused while reading.
-    let long = edit("long.json", &|v| {
-        v["policies"][0]["theta"] = vec![0.0; 200_000].into()
+    // Written as text: a JSON value tree this long would take 40 MB here.
+    let marker = edit("long.json", &|v| {
+        v["policies"][0]["theta"] = vec![0.5].into()
     });
+    let zeros = format!("[{}0]", "0,".repeat(1_179_649));
+    let long = std::fs::read_to_string(&marker)
+        .unwrap()
+        .replace("[0.5]", &zeros);
+    std::fs::write(&marker, long).unwrap();
     refused(
-        &["eval", "--policy", &long],
-        "long.json:1: not a policy file: more than 131072",
+        &["eval", "--policy", &marker],
+        "long.json:1: not a policy file: more than 1179648",
     );
 }
 

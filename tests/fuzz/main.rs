@@ -122,7 +122,8 @@ proptest! {
                     let start = srmr_lattice::Robot::block(file.config.modules.min(64)).unwrap();
                     if file.policies.len() == 1 || file.policies.len() == start.len() {
                         let protocol = srmr_learn::TestProtocol { steps: 3, runs: 1, ..file.config.test };
-                        srmr_learn::test_policies(&file.policies, &start, &protocol, 1);
+                        let world = srmr_lattice::World::flat(start);
+                        srmr_learn::test_policies(&file.policies, &world, &protocol, 1);
                     }
                 }
                 Err(e) => prop_assert!(names_the_line(&e.to_string(), "fuzz.json"), "{}", e),

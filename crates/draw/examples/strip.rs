@@ -1,9 +1,10 @@
 //! Draws a few hand-made frames of a 15-module robot rolling East, as an
-//! SVG film strip, a PNG film strip and a GIF, to look at the style.
+//! SVG film strip, a PNG film strip and a GIF, to look at the style; and
+//! the same frames among obstacles, with a goal region outlined.
 //!
 //! `cargo run -p srmr-draw --example strip -- [OUT_DIR]` (default `/tmp`).
 
-use srmr_draw::{animation_gif, film_strip_png, film_strip_svg, Frame, Style};
+use srmr_draw::{animation_gif, film_strip_png, film_strip_svg, Frame, Scenery, Style};
 use srmr_lattice::Cell;
 use std::path::PathBuf;
 
@@ -50,8 +51,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         film_strip_svg(&frames, &numbered)?,
     )?;
     animation_gif(&frames, &numbered, 400, &dir.join("draw-anim.gif"))?;
+    // A low step and a pillar ahead, a goal region beyond them; the far
+    // rock is out of reach of the robot and left out of the picture.
+    let cells = |list: &[(i32, i32)]| list.iter().map(|&(x, y)| Cell::new(x, y)).collect();
+    let world = Style {
+        scenery: Scenery::new(
+            cells(&[(8, 0), (9, 0), (10, 0), (10, 1), (40, 0)]),
+            cells(&[(12, 0), (13, 0), (12, 1), (13, 1), (14, 0)]),
+        ),
+        ..Style::default()
+    };
+    std::fs::write(dir.join("draw-world.svg"), film_strip_svg(&frames, &world)?)?;
+    film_strip_png(&frames, &world, &dir.join("draw-world.png"))?;
+    animation_gif(&frames, &world, 400, &dir.join("draw-world.gif"))?;
     println!(
-        "wrote draw-strip.svg, draw-strip-bitmap.png, draw-strip-numbered.svg, draw-anim.gif in {}",
+        "wrote draw-strip.svg, draw-strip-bitmap.png, draw-strip-numbered.svg, draw-anim.gif, \
+         draw-world.svg, draw-world.png, draw-world.gif in {}",
         dir.display()
     );
     Ok(())

@@ -5,6 +5,7 @@ use crate::delta::GifWriter;
 use crate::frame::Window;
 use crate::paint::{self, Area, Axis};
 use crate::placement::{cell_size, dimensions, span, Placement};
+use crate::scenery::Visible;
 use crate::strip::{label, BITMAP_AREA_LIMIT};
 use crate::{font, output, DrawError, Frame, Style};
 use plotters::backend::RGBPixel;
@@ -52,6 +53,7 @@ struct Movie {
     world: Placement,
     axis: Option<Axis>,
     start_x: i32,
+    scenery: Visible,
     size: (u32, u32),
 }
 
@@ -59,7 +61,7 @@ impl Movie {
     fn plan(frames: &[Frame], style: &Style) -> Result<Movie, DrawError> {
         style.check()?;
         font::ensure_registered()?;
-        let window = Window::of(frames)?;
+        let window = Window::of(frames, style)?;
         let em = style.font_px as f64;
         let pad = (em * 0.5).round().max(6.0) as i64;
         let header = (em * 1.6).ceil() as i64;
@@ -84,6 +86,7 @@ impl Movie {
             world,
             axis,
             start_x,
+            scenery: Visible::of(&style.scenery, &window),
             size,
         })
     }
@@ -96,7 +99,7 @@ impl Movie {
     ) -> Result<(), DrawError> {
         root.fill(&style.background).map_err(DrawError::backend)?;
         let p = &self.world;
-        paint::world(root, p, frame, self.start_x, style)?;
+        paint::world(root, p, frame, self.start_x, &self.scenery, style)?;
         let em = style.font_px as f64;
         let ink = font::text(em, style.text, Pos::new(HPos::Left, VPos::Center));
         // Centred in the header band between the top padding and the world.
@@ -113,6 +116,7 @@ impl Movie {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Scenery;
     use srmr_lattice::Cell;
     use std::fs::File;
 
@@ -182,26 +186,68 @@ mod tests {
         shown
     }
 
-    #[test]
-    fn difference_frames_rebuild_every_picture_exactly() {
-        let dir = tempfile::tempdir().unwrap();
-        let path = dir.path().join("run.gif");
-        let frames = [row(0, 0, 4), row(1, 1, 4), row(2, 1, 4), row(13, 3, 4)];
-        let style = Style::default();
-        animation_gif(&frames, &style, 100, &path).unwrap();
-        let movie = Movie::plan(&frames, &style).unwrap();
+    /// Each frame's picture as RGB pixels, as `animation_gif` draws it.
+    fn pictures(frames: &[Frame], style: &Style) -> Vec<Vec<u8>> {
+        let movie = Movie::plan(frames, style).unwrap();
         let (w, h) = movie.size;
-        for (frame, shown) in frames.iter().zip(composite(&path)) {
+        let draw = |frame| {
             let mut rgb = vec![0; w as usize * h as usize * 3];
             {
                 let backend =
                     BitMapBackend::<RGBPixel>::with_buffer_and_format(&mut rgb, movie.size)
                         .unwrap();
                 movie
-                    .draw(&backend.into_drawing_area(), frame, &style)
+                    .draw(&backend.into_drawing_area(), frame, style)
                     .unwrap();
             }
-            assert!(rgb == shown, "frame t = {} differs", frame.step);
+            rgb
+        };
+        frames.iter().map(draw).collect()
+    }
+
+    #[test]
+    fn difference_frames_rebuild_every_picture_exactly() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("run.gif");
+        let frames = [row(0, 0, 4), row(1, 1, 4), row(2, 1, 4), row(13, 3, 4)];
+        let cells = |l: &[(i32, i32)]| l.iter().map(|&(x, y)| Cell::new(x, y)).collect();
+        let among = Style {
+            scenery: Scenery::new(cells(&[(8, 0), (8, 1), (-2, 0)]), cells(&[(2, 1), (3, 1)])),
+            ..Style::default()
+        };
+        for style in [Style::default(), among] {
+            animation_gif(&frames, &style, 100, &path).unwrap();
+            for ((frame, shown), drawn) in frames
+                .iter()
+                .zip(composite(&path))
+                .zip(pictures(&frames, &style))
+            {
+                assert!(drawn == shown, "frame t = {} differs", frame.step);
+            }
+        }
+    }
+
+    #[test]
+    fn scenery_shows_in_every_frame_and_nothing_else_changes_without_it() {
+        let walker: Vec<Frame> = [(0, 0), (4, 2), (9, 3)]
+            .iter()
+            .map(|&(t, x)| Frame::new(t, (0..5).map(|i| Cell::new(x + i % 3, i / 3)).collect()))
+            .collect();
+        // Drawn before obstacles and outlines existed.
+        let plain = pictures(&walker, &Style::default()).concat();
+        let fnv = plain.iter().fold(0xcbf29ce484222325_u64, |h, &b| {
+            (h ^ b as u64).wrapping_mul(0x100000001b3)
+        });
+        assert_eq!(fnv, 0x59e31399b4c24da);
+        let style = Style {
+            scenery: Scenery::new(vec![Cell::new(7, 0)], vec![Cell::new(9, 0)]),
+            ..Style::default()
+        };
+        for rgb in pictures(&walker, &style) {
+            for c in [style.obstacle, style.obstacle_hatch, style.outline] {
+                let px = [c.0, c.1, c.2];
+                assert!(rgb.chunks(3).any(|p| p == px), "{c:?} in every frame");
+            }
         }
     }
 

@@ -1,7 +1,7 @@
 //! What to draw: frames, a recorder that collects them from an episode, and
 //! the world window they share.
 
-use crate::DrawError;
+use crate::{DrawError, Style};
 use srmr_lattice::{Cell, Observer, Robot};
 
 /// One picture of the robot: the step number and every module's cell
@@ -57,7 +57,8 @@ impl Observer for Recorder {
 const MAX_COORD: u32 = 1 << 30;
 
 /// The part of the world every frame shows, in cells, inclusive: the union
-/// bounding box of all frames plus one cell on the West, East and North
+/// bounding box of all frames and of the scenery near it (see
+/// [`Style::obstacle_reach`]), plus one cell on the West, East and North
 /// sides, and exactly one ground row (`y = -1`) at the bottom.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct Window {
@@ -67,8 +68,8 @@ pub(crate) struct Window {
 }
 
 impl Window {
-    /// Checks the frames and finds their shared window.
-    pub fn of(frames: &[Frame]) -> Result<Window, DrawError> {
+    /// Checks the frames and finds their shared window, with the style's scenery.
+    pub fn of(frames: &[Frame], style: &Style) -> Result<Window, DrawError> {
         if frames.is_empty() {
             return Err(DrawError::NoFrames);
         }
@@ -93,6 +94,24 @@ impl Window {
                 x_min = x_min.min(cell.x);
                 x_max = x_max.max(cell.x);
                 y_max = y_max.max(cell.y);
+            }
+        }
+        // Scenery near the robot's box widens it; the box itself sets "near".
+        let (rx_min, rx_max, ry_max) = (x_min as i64, x_max as i64, y_max as i64);
+        let scenery = &style.scenery;
+        for (cells, reach) in [
+            (&scenery.obstacles, style.obstacle_reach),
+            (&scenery.outline, style.outline_reach),
+        ] {
+            let reach = i64::from(reach);
+            let columns = rx_min - reach..=rx_max + reach;
+            let near = |c: &&Cell| {
+                c.y >= 0 && columns.contains(&(c.x as i64)) && c.y as i64 <= ry_max + reach
+            };
+            for c in cells.iter().filter(near) {
+                x_min = x_min.min(c.x);
+                x_max = x_max.max(c.x);
+                y_max = y_max.max(c.y);
             }
         }
         // Far-out cells would overflow the pixel arithmetic; no real run gets there.
@@ -130,7 +149,11 @@ mod tests {
 
     #[test]
     fn window_is_the_union_plus_a_margin() {
-        let w = Window::of(&[frame(0, &[(0, 0), (1, 0)]), frame(5, &[(4, 0), (4, 2)])]).unwrap();
+        let w = Window::of(
+            &[frame(0, &[(0, 0), (1, 0)]), frame(5, &[(4, 0), (4, 2)])],
+            &Style::default(),
+        )
+        .unwrap();
         assert_eq!(
             w,
             Window {
@@ -142,18 +165,68 @@ mod tests {
         assert_eq!((w.width(), w.height()), (7, 5));
     }
 
+    fn with_scenery(obstacles: &[(i32, i32)], outline: &[(i32, i32)]) -> Style {
+        let cells = |l: &[(i32, i32)]| l.iter().map(|&(x, y)| Cell::new(x, y)).collect();
+        Style {
+            scenery: crate::Scenery::new(cells(obstacles), cells(outline)),
+            ..Style::default()
+        }
+    }
+
+    #[test]
+    fn the_window_grows_to_take_in_scenery_near_the_robot() {
+        let robot = [frame(0, &[(0, 0), (1, 0), (0, 1), (1, 1)])];
+        let plain = Window::of(&robot, &Style::default()).unwrap();
+        assert_eq!((plain.x_min, plain.x_max, plain.y_max), (-1, 2, 2));
+        // An obstacle just East of the robot, a tall one West, one under the ground.
+        let near = with_scenery(&[(3, 0), (-2, 0), (-2, 4), (2, -1)], &[]);
+        let w = Window::of(&robot, &near).unwrap();
+        assert_eq!((w.x_min, w.x_max, w.y_max), (-3, 4, 5));
+        // Obstacles beyond the reach (4 cells) are left out, as are outline
+        // cells beyond theirs (64); outline cells within it are taken in.
+        let far = with_scenery(&[(6, 0), (0, 6)], &[(60, 0), (66, 0), (0, 70)]);
+        let w = Window::of(&robot, &far).unwrap();
+        assert_eq!((w.x_min, w.x_max, w.y_max), (-1, 61, 2));
+        let reach0 = Style {
+            obstacle_reach: 0,
+            outline_reach: 0,
+            ..with_scenery(&[(2, 0), (1, 2)], &[(-1, 0)])
+        };
+        assert_eq!(Window::of(&robot, &reach0).unwrap(), plain);
+    }
+
+    #[test]
+    fn a_long_terrain_makes_no_long_picture() {
+        let terrain: Vec<(i32, i32)> = (-50_000..50_000_i32)
+            .map(|x| (x, x.rem_euclid(3)))
+            .collect();
+        let robot = [frame(0, &[(0, 0)]), frame(9, &[(3, 3)])];
+        let w = Window::of(&robot, &with_scenery(&terrain, &[])).unwrap();
+        assert_eq!((w.x_min, w.x_max, w.y_max), (-5, 8, 4));
+        // Asking for the far world is an error, not an overflow.
+        let all = Style {
+            obstacle_reach: u32::MAX,
+            ..with_scenery(&[(i32::MAX, 0)], &[])
+        };
+        assert!(matches!(
+            Window::of(&robot, &all),
+            Err(DrawError::TooLarge(_))
+        ));
+    }
+
     #[test]
     fn bad_frames_are_errors() {
-        assert!(matches!(Window::of(&[]), Err(DrawError::NoFrames)));
-        let empty = Window::of(&[frame(0, &[(0, 0)]), frame(3, &[])]);
+        let plain = Style::default();
+        assert!(matches!(Window::of(&[], &plain), Err(DrawError::NoFrames)));
+        let empty = Window::of(&[frame(0, &[(0, 0)]), frame(3, &[])], &plain);
         assert!(matches!(
             empty,
             Err(DrawError::EmptyFrame { index: 1, step: 3 })
         ));
-        let sunk = Window::of(&[frame(0, &[(0, 0), (0, -1)])]);
+        let sunk = Window::of(&[frame(0, &[(0, 0), (0, -1)])], &plain);
         assert!(matches!(sunk, Err(DrawError::InGround { module: 1, .. })));
         for far in [(i32::MAX, 0), (i32::MIN, 0), (0, i32::MAX)] {
-            let huge = Window::of(&[frame(0, &[far])]);
+            let huge = Window::of(&[frame(0, &[far])], &plain);
             assert!(matches!(huge, Err(DrawError::TooLarge(_))), "{far:?}");
         }
     }

@@ -21,13 +21,25 @@
 //! robot's West edge in the first frame, and numbered ticks under the
 //! picture give `x` at cell centres. [`Style`] holds the knobs.
 //!
+//! The world around the robot is a [`Scenery`] in [`Style::scenery`]
+//! (empty by default, which draws exactly the flat-ground pictures):
+//! obstacle cells are drawn as hatched squares with a dark border, and the
+//! cells of a goal region or target shape ([`srmr_lattice::Task::outline`])
+//! as a tint with a crimson line around the region, under the modules.
+//! Scenery cells widen the window only when they are near the robot:
+//! obstacles within [`Style::obstacle_reach`] (default 4) cells West, East
+//! or North of the robot's bounding box over all frames, outline cells
+//! within [`Style::outline_reach`] (default 64); the margin is added after.
+//! So a 100,000-column terrain shows only its part around the robot, and
+//! any scenery cell inside the window is drawn, near or not.
+//!
 //! Text in bitmaps uses the bundled DejaVu Sans (registered with plotters
 //! as `sans-serif`, see `assets/DejaVuSans-LICENSE.txt`); SVGs ask the
 //! viewer for its `sans-serif`. Bad input is a [`DrawError`], never a
 //! panic, and a failed call writes no file.
 //!
 //! ```
-//! use srmr_draw::{film_strip_svg, Frame, Style};
+//! use srmr_draw::{film_strip_svg, Frame, Scenery, Style};
 //! use srmr_lattice::Cell;
 //!
 //! let block = |dx: i32| (0..4).map(|i| Cell::new(i % 2 + dx, i / 2)).collect();
@@ -35,6 +47,14 @@
 //! let svg = film_strip_svg(&frames, &Style::default())?;
 //! assert!(svg.starts_with("<svg") && svg.contains("t = 10"));
 //! assert!(film_strip_svg(&[], &Style::default()).is_err());
+//!
+//! // A step ahead of the robot and a goal beyond it (usually
+//! // `Scenery::of(&robot, &task)`).
+//! let world = Style {
+//!     scenery: Scenery::new(vec![Cell::new(6, 0)], vec![Cell::new(8, 0), Cell::new(8, 1)]),
+//!     ..Style::default()
+//! };
+//! assert_ne!(film_strip_svg(&frames, &world)?, svg);
 //! # Ok::<(), srmr_draw::DrawError>(())
 //! ```
 
@@ -48,6 +68,7 @@ mod output;
 mod paint;
 mod placement;
 mod rules;
+mod scenery;
 mod strip;
 mod style;
 
@@ -59,5 +80,6 @@ pub use error::DrawError;
 pub use frame::{Frame, Recorder};
 pub use plotters::style::RGBColor;
 pub use rules::{rules_png, rules_svg, RulePicture};
+pub use scenery::Scenery;
 pub use strip::{film_strip_png, film_strip_svg};
 pub use style::{palette20, Style};

@@ -1,8 +1,10 @@
-//! Drawing one frame's world (lattice, ground, modules) and the x axis.
-//! Painter's order: grid, start mark, ground, modules, numbers.
+//! Drawing one frame's world (lattice, scenery, ground, modules) and the x
+//! axis. Painter's order: grid, start mark, obstacles, ground, outline,
+//! modules, numbers.
 
 use crate::font;
 use crate::placement::Placement;
+use crate::scenery::{Run, Visible};
 use crate::style::ink_on;
 use crate::{DrawError, Frame, Style};
 use plotters::coord::Shift;
@@ -10,15 +12,18 @@ use plotters::element::{DashedPathElement, PathElement, Rectangle, Text};
 use plotters::prelude::{DrawingArea, DrawingBackend};
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::Color;
+use srmr_lattice::Cell;
 
 pub(crate) type Area<DB> = DrawingArea<DB, Shift>;
 
-/// Draws `frame` in `p`; `start_x` is the lattice line of the start mark.
+/// Draws `frame` in `p` among the `scenery`; `start_x` is the lattice line
+/// of the start mark.
 pub(crate) fn world<DB: DrawingBackend>(
     area: &Area<DB>,
     p: &Placement,
     frame: &Frame,
     start_x: i32,
+    scenery: &Visible,
     style: &Style,
 ) -> Result<(), DrawError> {
     grid(area, p, style)?;
@@ -33,7 +38,9 @@ pub(crate) fn world<DB: DrawingBackend>(
         );
         area.draw(&line).map_err(DrawError::backend)?;
     }
+    obstacles(area, p, &scenery.obstacles, style)?;
     ground(area, p, style)?;
+    outline(area, p, scenery, style)?;
     modules(area, p, frame, style)
 }
 
@@ -83,8 +90,9 @@ fn ground<DB: DrawingBackend>(
         style.ground.filled(),
     );
     area.draw(&band).map_err(DrawError::backend)?;
-    let spacing = (p.cell * 3 / 10).max(4);
-    let hatch = hatching(left, right, top, bottom, spacing);
+    let spacing = hatch_spacing(p);
+    let first = left - (bottom - top) + spacing;
+    let hatch = hatching((left, right, top, bottom), first, spacing);
     area.draw(&PathElement::new(hatch, style.ground_hatch))
         .map_err(DrawError::backend)?;
     // Two pixels straddling y = 0, so the ground's surface is unmistakable.
@@ -95,13 +103,97 @@ fn ground<DB: DrawingBackend>(
     area.draw(&surface).map_err(DrawError::backend)
 }
 
-/// One polyline of "/" hatching inside the box. Successive diagonals are run
-/// up, down, up... and joined along the box's edges, so the joins vanish
-/// into the band's outline.
-fn hatching(left: i32, right: i32, top: i32, bottom: i32, spacing: i32) -> Vec<(i32, i32)> {
+/// Pixels between hatching lines, in the ground and in obstacles.
+fn hatch_spacing(p: &Placement) -> i32 {
+    (p.cell * 3 / 10).max(4)
+}
+
+/// Every obstacle cell as a light square with `/` hatching (in phase with
+/// the ground's, so the lines run on across neighbouring cells) inside a
+/// dark line along the lattice lines. The hatching's joins run along the
+/// cell's edges, under that line.
+fn obstacles<DB: DrawingBackend>(
+    area: &Area<DB>,
+    p: &Placement,
+    cells: &[Cell],
+    style: &Style,
+) -> Result<(), DrawError> {
+    let spacing = hatch_spacing(p);
+    // The ground's diagonals are the pixels with x + y ≡ phase (mod spacing).
+    let phase = p.left + p.bottom() - p.cell + spacing;
+    for c in cells {
+        let (left, right, top, bottom) = (p.x(c.x), p.x(c.x + 1), p.y(c.y + 1), p.y(c.y));
+        let fill = Rectangle::new(
+            [(left, top), (right + 1, bottom + 1)],
+            style.obstacle.filled(),
+        );
+        area.draw(&fill).map_err(DrawError::backend)?;
+        if p.cell >= 6 {
+            // The first diagonal past the box's bottom-left corner, in phase.
+            let after = left - (bottom - top) + 1;
+            let first = after + (phase - after - bottom).rem_euclid(spacing);
+            let hatch = hatching((left, right, top, bottom), first, spacing);
+            area.draw(&PathElement::new(hatch, style.obstacle_hatch))
+                .map_err(DrawError::backend)?;
+        }
+        let border = Rectangle::new([(left, top), (right, bottom)], style.obstacle_border);
+        area.draw(&border).map_err(DrawError::backend)?;
+    }
+    Ok(())
+}
+
+/// The outlined cells: a tint inside each cell's lattice lines, then a line
+/// (2 px, 1 px in cells under 6 px) straddling the region's boundary, which
+/// modules in the cells leave visible in their gaps.
+fn outline<DB: DrawingBackend>(
+    area: &Area<DB>,
+    p: &Placement,
+    scenery: &Visible,
+    style: &Style,
+) -> Result<(), DrawError> {
+    if let (Some(tint), true) = (style.outline_fill, p.cell >= 3) {
+        for c in &scenery.outline {
+            let inner = [(p.x(c.x) + 1, p.y(c.y + 1) + 1), (p.x(c.x + 1), p.y(c.y))];
+            area.draw(&Rectangle::new(inner, tint.filled()))
+                .map_err(DrawError::backend)?;
+        }
+    }
+    // Pixels the line reaches before and after the lattice line.
+    let (before, after) = if p.cell >= 6 { (1, 1) } else { (0, 1) };
+    let colour = style.outline.filled();
+    let line = |corners| area.draw(&Rectangle::new(corners, colour));
+    for &Run { at, from, to } in &scenery.horizontal {
+        let y = p.y(at);
+        line([
+            (p.x(from) - before, y - before),
+            (p.x(to) + after, y + after),
+        ])
+        .map_err(DrawError::backend)?;
+    }
+    for &Run { at, from, to } in &scenery.vertical {
+        let x = p.x(at);
+        line([
+            (x - before, p.y(to) - before),
+            (x + after, p.y(from) + after),
+        ])
+        .map_err(DrawError::backend)?;
+    }
+    Ok(())
+}
+
+/// One polyline of "/" hatching inside the box, its first diagonal meeting
+/// the bottom edge's line at `x = first` (past `left - height`), the next
+/// ones every `spacing` pixels East. Successive diagonals are run up, down,
+/// up... and joined along the box's edges, so the joins vanish into the
+/// box's outline.
+fn hatching(
+    (left, right, top, bottom): (i32, i32, i32, i32),
+    first: i32,
+    spacing: i32,
+) -> Vec<(i32, i32)> {
     let h = bottom - top;
     let mut points = Vec::new();
-    let mut a = left - h + spacing; // x where the diagonal meets the bottom edge
+    let mut a = first; // x where the diagonal meets the bottom edge
     let mut up = true;
     while a < right {
         // The diagonal is (a + t, bottom - t) for t in 0..=h, clipped to [left, right].

@@ -4,6 +4,7 @@
 use crate::frame::Window;
 use crate::paint::{self, Area, Axis};
 use crate::placement::{cell_size, dimensions, span, Placement};
+use crate::scenery::Visible;
 use crate::{font, output, DrawError, Frame, Style};
 use plotters::element::Text;
 use plotters::prelude::{BitMapBackend, DrawingBackend, IntoDrawingArea, SVGBackend};
@@ -50,6 +51,7 @@ struct Strip {
     row_gap: i32,
     axis: Option<Axis>,
     start_x: i32,
+    scenery: Visible,
     size: (u32, u32),
 }
 
@@ -62,7 +64,7 @@ impl Strip {
     ) -> Result<Strip, DrawError> {
         style.check()?;
         font::ensure_registered()?;
-        let window = Window::of(frames)?;
+        let window = Window::of(frames, style)?;
         let em = style.font_px as f64;
         let mut label_w = 0;
         for f in frames {
@@ -94,6 +96,7 @@ impl Strip {
             row_gap,
             axis,
             start_x,
+            scenery: Visible::of(&style.scenery, &window),
             size,
         })
     }
@@ -117,7 +120,7 @@ impl Strip {
                 left: self.pad + self.label_w,
                 top,
             };
-            paint::world(root, &p, frame, self.start_x, style)?;
+            paint::world(root, &p, frame, self.start_x, &self.scenery, style)?;
             // Centred on the part above the ground, where the robot is.
             let mid = font::centred_y((p.top + p.y(0)) / 2, em);
             root.draw(&Text::new(label(frame), (label_x, mid), right.clone()))
@@ -142,7 +145,7 @@ pub(crate) fn label(frame: &Frame) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::palette20;
+    use crate::{palette20, RGBColor, Scenery};
     use srmr_lattice::Cell;
 
     /// A 2 × 2 block (modules 0..4) with its West edge at `x`.
@@ -271,6 +274,117 @@ mod tests {
         let far = [square(0, -(1 << 30) + 1), square(1, -(1 << 30) + 3)];
         let svg = film_strip_svg(&far, &Style::default()).unwrap();
         assert_eq!(texts(&svg), ["t = 0", "t = 1", "-1073741820", "x"]);
+    }
+
+    /// Three frames of a 5-module robot moving East.
+    fn walker() -> Vec<Frame> {
+        [(0, 0), (4, 2), (9, 3)]
+            .iter()
+            .map(|&(t, x)| Frame::new(t, (0..5).map(|i| Cell::new(x + i % 3, i / 3)).collect()))
+            .collect()
+    }
+
+    fn cells(list: &[(i32, i32)]) -> Vec<Cell> {
+        list.iter().map(|&(x, y)| Cell::new(x, y)).collect()
+    }
+
+    /// FNV-1a, to pin a bitmap without storing it.
+    fn fnv(bytes: &[u8]) -> u64 {
+        bytes.iter().fold(0xcbf29ce484222325, |h, &b| {
+            (h ^ b as u64).wrapping_mul(0x100000001b3)
+        })
+    }
+
+    /// The PNG's picture as RGB pixels.
+    fn bitmap(frames: &[Frame], style: &Style) -> Vec<u8> {
+        let strip = Strip::plan(frames, style, BITMAP_SIDE_LIMIT, BITMAP_AREA_LIMIT).unwrap();
+        let (w, h) = strip.size;
+        let mut rgb = vec![0; w as usize * h as usize * 3];
+        {
+            let backend = BitMapBackend::<plotters::backend::RGBPixel>::with_buffer_and_format(
+                &mut rgb, strip.size,
+            )
+            .unwrap();
+            let root = backend.into_drawing_area();
+            strip.draw(&root, frames, style).unwrap();
+            root.present().unwrap();
+        }
+        rgb
+    }
+
+    #[test]
+    fn without_scenery_pictures_are_as_before_it() {
+        // Drawn before obstacles and outlines existed.
+        let numbered = Style {
+            number_modules: true,
+            ..Style::default()
+        };
+        let svg = film_strip_svg(&walker(), &numbered).unwrap();
+        assert!(svg == include_str!("../testdata/plain-strip.svg"));
+        assert_eq!(fnv(&bitmap(&walker(), &numbered)), 0xf6c0d4aafacc6524);
+        // Scenery out of reach, and other scenery colours, change nothing.
+        let far = Style {
+            scenery: Scenery::new(cells(&[(30, 0), (2, -1)]), cells(&[(200, 0)])),
+            obstacle: RGBColor(1, 2, 3),
+            outline: RGBColor(4, 5, 6),
+            ..numbered.clone()
+        };
+        assert!(film_strip_svg(&walker(), &far).unwrap() == svg);
+        assert_eq!(fnv(&bitmap(&walker(), &far)), 0xf6c0d4aafacc6524);
+    }
+
+    #[test]
+    fn obstacles_are_hatched_and_outlines_drawn_under_the_modules() {
+        let style = Style {
+            scenery: Scenery::new(
+                cells(&[(7, 0), (8, 0), (8, 1)]),
+                cells(&[(10, 0), (11, 0), (10, 1)]),
+            ),
+            ..Style::default()
+        };
+        let svg = film_strip_svg(&walker(), &style).unwrap();
+        let rows = walker().len();
+        // Per frame and obstacle cell: a fill, hatching and a border line.
+        assert_eq!(rects_filled(&svg, style.obstacle).len(), 3 * rows);
+        let stroke = |c: RGBColor| format!("stroke=\"#{:02X}{:02X}{:02X}\"", c.0, c.1, c.2);
+        let hatch = svg
+            .split('<')
+            .filter(|t| t.starts_with("polyline") && t.contains(&stroke(style.obstacle_hatch)));
+        assert_eq!(hatch.count(), 3 * rows);
+        let borders = svg
+            .split('<')
+            .filter(|t| t.starts_with("rect") && t.contains(&stroke(style.obstacle_border)));
+        assert_eq!(borders.count(), 3 * rows);
+        // The L-shaped outline: a tint per cell and six boundary runs.
+        let tint = style.outline_fill.unwrap();
+        assert_eq!(rects_filled(&svg, tint).len(), 3 * rows);
+        assert_eq!(rects_filled(&svg, style.outline).len(), 6 * rows);
+        // Under the modules: the first row's outline is drawn before its modules.
+        let first_module = svg.find(rects_filled(&svg, palette20()[0])[0]).unwrap();
+        assert!(svg.find(rects_filled(&svg, style.outline)[0]).unwrap() < first_module);
+        // The window reaches East to the outline, x = -1..=12.
+        let band = rects_filled(&svg, style.ground)[0];
+        assert_eq!(attr(band, "width"), 14 * 20 + 1);
+        // The outline's bottom run lies on y = 0, straddling the ground line.
+        let bottom = rects_filled(&svg, style.outline)
+            .into_iter()
+            .find(|r| attr(r, "width") == 2 * 20 + 2)
+            .unwrap();
+        assert_eq!(attr(bottom, "y") + 1, attr(band, "y"));
+        // Without a tint, only the line.
+        let bare = Style {
+            outline_fill: None,
+            ..style.clone()
+        };
+        let svg = film_strip_svg(&walker(), &bare).unwrap();
+        assert!(rects_filled(&svg, tint).is_empty());
+        assert_eq!(rects_filled(&svg, style.outline).len(), 6 * rows);
+        // The PNG shows the scenery's colours too.
+        let rgb = bitmap(&walker(), &style);
+        for c in [style.obstacle, style.obstacle_hatch, style.outline, tint] {
+            let px = [c.0, c.1, c.2];
+            assert!(rgb.chunks(3).any(|p| p == px), "{c:?} in the bitmap");
+        }
     }
 
     #[test]

@@ -1,6 +1,6 @@
 //! The look of the pictures: sizes, colours and what to show.
 
-use crate::DrawError;
+use crate::{DrawError, Scenery};
 use plotters::style::RGBColor;
 
 /// Style knobs. Every field is public; change a few with
@@ -47,6 +47,29 @@ pub struct Style {
     /// Cap on the picture width in pixels; cells shrink to respect it.
     /// Default 1600.
     pub max_width_px: u32,
+    /// Obstacles and outlined cells to draw with the robot in film strips
+    /// and animations (rule and curve pictures ignore it). Default empty:
+    /// flat ground, and pictures exactly as without scenery.
+    pub scenery: Scenery,
+    /// Obstacle cells at most this many cells West, East or North of the
+    /// robot's bounding box (over all frames) widen the window to show
+    /// them; farther ones are left out, so a long terrain does not make a
+    /// long picture. Default 4.
+    pub obstacle_reach: u32,
+    /// The same for outline cells. Default 64: a goal or target shape is
+    /// shown whole unless it is far from everything the robot does.
+    pub outline_reach: u32,
+    /// Obstacle fill. Default `#c4c4c4`.
+    pub obstacle: RGBColor,
+    /// Obstacle hatching, `/` lines continuing the ground's. Default `#707070`.
+    pub obstacle_hatch: RGBColor,
+    /// The line around each obstacle cell. Default `#404040`.
+    pub obstacle_border: RGBColor,
+    /// The 2-px line around the outlined region. Default crimson `#c2185b`.
+    pub outline: RGBColor,
+    /// Tint of the outlined cells (inside the lattice lines), or none.
+    /// Default `Some(#f8e1ea)`.
+    pub outline_fill: Option<RGBColor>,
 }
 
 impl Default for Style {
@@ -68,6 +91,14 @@ impl Default for Style {
             ground_line: RGBColor(0x30, 0x30, 0x30),
             text: RGBColor(0, 0, 0),
             max_width_px: 1600,
+            scenery: Scenery::default(),
+            obstacle_reach: 4,
+            outline_reach: 64,
+            obstacle: RGBColor(0xc4, 0xc4, 0xc4),
+            obstacle_hatch: RGBColor(0x70, 0x70, 0x70),
+            obstacle_border: RGBColor(0x40, 0x40, 0x40),
+            outline: RGBColor(0xc2, 0x18, 0x5b),
+            outline_fill: Some(RGBColor(0xf8, 0xe1, 0xea)),
         }
     }
 }

@@ -36,7 +36,7 @@ use crate::sensitivity::{self, Sweep, SweepFile};
 use crate::tuning::Tuning;
 use serde::{Deserialize, Serialize};
 use srmr_lattice::limits::{MAX_MODULES, MAX_STEPS};
-use srmr_lattice::{InputError, TurnOrder};
+use srmr_lattice::{InputError, TaskSpec, Terrain, TurnOrder, World};
 use srmr_learn::{LearnConfig, MAX_RUNS};
 use std::path::Path;
 use toml::{Table, Value};
@@ -95,6 +95,8 @@ struct ExperimentFile {
     #[serde(default)]
     view: View,
     #[serde(default)]
+    part: Part,
+    #[serde(default)]
     base: Table,
     #[serde(default)]
     quick: QuickCut,
@@ -114,6 +116,18 @@ pub struct QuickCut {
     pub trials: Option<u64>,
 }
 
+/// Which part of the catalogue an experiment belongs to.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum Part {
+    /// A figure or table of the paper, judged against its numbers.
+    #[default]
+    Paper,
+    /// srmr's own experiments beyond the paper (worlds and tasks): their
+    /// own section of the report, judged against the hypotheses they state.
+    Beyond,
+}
+
 /// What the report shows besides curves and tables.
 #[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "kebab-case")]
@@ -127,6 +141,9 @@ pub enum View {
     HandVsLearned,
     /// Final configurations of stuck test runs (figure 11).
     StuckPictures,
+    /// A film strip of one test run per condition and test world (the
+    /// best trial's policy), obstacles and goals drawn.
+    Films,
 }
 
 /// A test protocol applied to every trial of the experiment.
@@ -143,6 +160,10 @@ pub struct Test {
     /// Test as the learning config says (its `test` table) instead.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub config: bool,
+    /// Test in this terrain instead of the subject's own (the task stays
+    /// the subject's): generalization to other worlds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub world: Option<Terrain>,
 }
 
 fn default_steps() -> usize {
@@ -177,10 +198,28 @@ impl Test {
 
     /// Identifies the protocol inside a trial file.
     pub fn key(&self) -> String {
+        let world = self.world.as_ref().map_or(String::new(), |w| {
+            format!(",world={}", serde_json::to_string(w).unwrap_or_default())
+        });
         format!(
-            "steps={},runs={},order={}",
+            "steps={},runs={},order={}{world}",
             self.steps, self.runs, self.order
         )
+    }
+
+    /// The world a subject is tested in under this protocol.
+    pub fn world_for(&self, subject: &Subject) -> World {
+        match &self.world {
+            None => subject.world(),
+            Some(terrain) => {
+                let (modules, task) = match subject {
+                    Subject::Learn(c) => (c.modules, &c.task),
+                    Subject::Controller { modules, task, .. } => (*modules, task),
+                };
+                World::new(terrain, task, srmr_lattice::block_cells(modules))
+                    .expect("checked with the catalogue")
+            }
+        }
     }
 }
 
@@ -198,6 +237,9 @@ pub struct Comparison {
     /// or `early` (mean reward of the first quarter of the episodes: speed).
     #[serde(default = "default_metric")]
     pub metric: String,
+    /// The test whose reward is compared (metric `reward`); default the first.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub test: Option<String>,
     /// Where the paper says so.
     pub source: String,
 }
@@ -220,8 +262,33 @@ pub enum Claim {
 pub enum Subject {
     /// A learning trial with this config.
     Learn(LearnConfig),
-    /// A shipped controller on `modules` modules.
-    Controller { name: String, modules: usize },
+    /// A shipped controller on `modules` modules, in a world and task
+    /// (left out of files when the paper's).
+    Controller {
+        name: String,
+        modules: usize,
+        #[serde(default, skip_serializing_if = "Terrain::is_flat")]
+        world: Terrain,
+        #[serde(default, skip_serializing_if = "TaskSpec::is_default")]
+        task: TaskSpec,
+    },
+}
+
+impl Subject {
+    /// The world the subject runs in: its start robot among the obstacles,
+    /// and the task. Checked when the catalogue was read.
+    pub fn world(&self) -> World {
+        match self {
+            Subject::Learn(config) => config.world(),
+            Subject::Controller {
+                modules,
+                world,
+                task,
+                ..
+            } => World::new(world, task, srmr_lattice::block_cells(*modules))
+                .expect("checked with the catalogue"),
+        }
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -247,6 +314,7 @@ pub struct Experiment {
     pub curves: bool,
     pub keep_policies: bool,
     pub view: View,
+    pub part: Part,
     pub conditions: Vec<Condition>,
     pub tests: Vec<Test>,
     pub compare: Vec<Comparison>,
@@ -301,6 +369,7 @@ impl Experiment {
                 runs: 10,
                 order: TurnOrder::Shuffled,
                 config: false,
+                world: None,
             });
         }
         let mut conditions = Vec::new();
@@ -348,6 +417,28 @@ impl Experiment {
                         ))
                     }
                 };
+                let mut part = |key: &str| table.remove(key).or_else(|| raw.base.get(key).cloned());
+                let (world, task) = (part("world"), part("task"));
+                let world: Terrain = match world {
+                    None => Terrain::Flat,
+                    Some(v) => v.try_into().map_err(|e: toml::de::Error| {
+                        at(
+                            "world",
+                            format!("condition `{name}`: `world`: {}", e.message().trim()),
+                        )
+                    })?,
+                };
+                let task: TaskSpec = match task {
+                    None => TaskSpec::default(),
+                    Some(v) => v.try_into().map_err(|e: toml::de::Error| {
+                        at(
+                            "task",
+                            format!("condition `{name}`: `task`: {}", e.message().trim()),
+                        )
+                    })?,
+                };
+                World::new(&world, &task, srmr_lattice::block_cells(modules))
+                    .map_err(|e| at(&e.key, format!("condition `{name}`: {e}")))?;
                 if !table.is_empty() {
                     let keys: Vec<&String> = table.keys().collect();
                     return Err(at("controller", format!("condition `{name}`: a controller condition takes no learning keys ({keys:?})")));
@@ -362,6 +453,8 @@ impl Experiment {
                 Subject::Controller {
                     name: controller,
                     modules,
+                    world,
+                    task,
                 }
             } else {
                 let mut merged = raw.base.clone();
@@ -432,6 +525,7 @@ impl Experiment {
             curves: raw.curves,
             keep_policies: raw.keep_policies,
             view: raw.view,
+            part: raw.part,
             conditions,
             tests,
             compare: raw.compare,
@@ -441,11 +535,36 @@ impl Experiment {
             source: text.to_string(),
         };
         experiment.sweeps = sweeps;
+        for t in &experiment.tests {
+            for c in &experiment.conditions {
+                let Some(terrain) = &t.world else { continue };
+                let (modules, task) = match &c.subject {
+                    Subject::Learn(config) => (config.modules, &config.task),
+                    Subject::Controller { modules, task, .. } => (*modules, task),
+                };
+                World::new(terrain, task, srmr_lattice::block_cells(modules)).map_err(|e| {
+                    at(
+                        "[[tests]]",
+                        format!("test `{}`, condition `{}`: {e}", t.name, c.name),
+                    )
+                })?;
+            }
+        }
         for c in &experiment.compare {
             if !["reward", "learning", "early"].contains(&c.metric.as_str()) {
                 return Err(at(
                     "metric",
                     format!("`metric` is reward, learning or early, not `{}`", c.metric),
+                ));
+            }
+            if let Some(name) = c
+                .test
+                .as_ref()
+                .filter(|n| !experiment.tests.iter().any(|t| t.name == **n))
+            {
+                return Err(at(
+                    "compare",
+                    format!("`compare` names the test `{name}`, which is not a [[tests]] name"),
                 ));
             }
             for side in [&c.a, &c.b] {

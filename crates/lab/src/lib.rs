@@ -17,6 +17,7 @@
 pub mod catalogue;
 mod diagnosis;
 pub mod files;
+mod films;
 pub mod paper;
 pub mod report;
 pub mod sensitivity;
@@ -24,7 +25,7 @@ pub mod store;
 pub mod sweep;
 pub mod tuning;
 
-pub use catalogue::{read_catalogue, Condition, Experiment, Scale, Subject, Test, View};
+pub use catalogue::{read_catalogue, Condition, Experiment, Part, Scale, Subject, Test, View};
 pub use report::ReportSummary;
 pub use store::TrialProblem;
 pub use store::{Manifest, TrialRecord};

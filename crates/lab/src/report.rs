@@ -1,7 +1,9 @@
 //! The report: `report.md` with every figure and table beside the paper's,
 //! built from whatever trials are in the results directory.
 
-use crate::catalogue::{label, Claim, Comparison, Condition, Experiment, Subject, Test, View};
+use crate::catalogue::{
+    label, Claim, Comparison, Condition, Experiment, Part, Subject, Test, View,
+};
 use crate::diagnosis;
 use crate::files::Output;
 use crate::paper::{PaperResults, Reported};
@@ -71,8 +73,39 @@ impl Loaded<'_> {
         })
     }
 
+    /// Mean success measure per trial (the task's; none for locomotion).
+    pub fn success(&self, test: &Test) -> Vec<f64> {
+        let key = test.for_subject(&self.condition.subject).key();
+        self.records
+            .iter()
+            .filter_map(|r| r.tests.get(&key))
+            .filter_map(|runs| {
+                let s: Vec<f64> = runs.iter().filter_map(|r| r.success).collect();
+                (!s.is_empty()).then(|| mean(&s))
+            })
+            .collect()
+    }
+
     pub fn reward(&self, test: &Test) -> Vec<f64> {
         self.per_trial(test, |runs| mean_sd(runs).0)
+    }
+
+    /// What a comparison of test rewards takes as the sample: per-trial
+    /// means, or for a controller (one trial: nothing learned, nothing to
+    /// vary between trials) the rewards of its test runs.
+    pub fn reward_sample(&self, test: &Test) -> Vec<f64> {
+        match self.condition.subject {
+            Subject::Learn(_) => self.reward(test),
+            Subject::Controller { .. } => {
+                let key = test.for_subject(&self.condition.subject).key();
+                self.records
+                    .iter()
+                    .filter_map(|r| r.tests.get(&key))
+                    .flatten()
+                    .map(|r| r.reward)
+                    .collect()
+            }
+        }
     }
 
     /// Mean learning reward over each trial's last 1,000 episodes.
@@ -126,8 +159,18 @@ pub fn write(
             }
         }
     };
+    let (mut beyond, mut beyond_headline) = (
+        String::new(),
+        String::from("| experiment | hypotheses | verdict | checks |\n|---|---|---|---|\n"),
+    );
     for e in experiments {
         let loaded: Vec<Loaded> = e.conditions.iter().map(|c| load(dir, e, c)).collect();
+        if e.part == Part::Beyond {
+            missing_total += loaded.iter().map(|l| l.missing.len()).sum::<usize>();
+            note_skipped(&loaded);
+            beyond += &beyond_section(dir, e, &loaded, paper, &mut beyond_headline)?;
+            continue;
+        }
         let missing: usize = loaded.iter().map(|l| l.missing.len()).sum();
         missing_total += missing;
         note_skipped(&loaded);
@@ -216,12 +259,60 @@ pub fn write(
     let mut pilots_differ = Vec::new();
     out += &diagnosis::tuning(dir, tunings, &mut pilots_differ);
     out += &body;
+    if !beyond.is_empty() {
+        out += "<a id=\"beyond\"></a>\n# Beyond the paper\n\n**Not from the paper.** srmr's own experiments in worlds and tasks the paper does not have (`docs/worlds.md`): terrain, goals, shapes. Each states its hypotheses as claims and is judged against them; there are no published numbers to compare with.\n\n";
+        out += &beyond_headline;
+        out.push('\n');
+        out += &beyond;
+    }
     write_atomic(&dir.join("report.md"), out.as_bytes())?;
     Ok(ReportSummary {
         missing: missing_total,
         skipped,
         pilots_differ,
     })
+}
+
+/// An experiment of the catalogue's second part: its figures, tables and
+/// films, judged against its own hypotheses.
+fn beyond_section(
+    dir: &Path,
+    e: &Experiment,
+    loaded: &[Loaded],
+    paper: &PaperResults,
+    headline: &mut String,
+) -> Result<String, StoreError> {
+    let missing: usize = loaded.iter().map(|l| l.missing.len()).sum();
+    let (section, checks) = experiment_section(dir, e, &e.conditions, loaded, paper, "")?;
+    let (v, mut why) = verdict(&checks, missing);
+    why = why
+        .replace("agree with the paper", "hold")
+        .replace("checks agree", "hold");
+    let v = match v {
+        "reproduced" => "hypotheses hold",
+        "not reproduced" => "hypotheses fail",
+        "partly" => "some hold",
+        other => other,
+    };
+    let passed = checks.iter().filter(|c| c.pass).count();
+    let _ = writeln!(
+        headline,
+        "| [{}](#{}) {} | {} | **{v}** | {passed} of {} |",
+        e.id,
+        e.id,
+        e.title,
+        e.paper,
+        checks.len()
+    );
+    let mut out = format!(
+        "<a id=\"{}\"></a>\n## {} — {} (not from the paper)\n\n*{}.* {}\n\n",
+        e.id, e.id, e.title, e.paper, e.notes
+    );
+    out += &section;
+    let _ = writeln!(out, "**Verdict: {v}.** {why}\n");
+    list_checks(&mut out, &checks);
+    out += &provenance(e, loaded);
+    Ok(out)
 }
 
 fn list_checks(body: &mut String, checks: &[Check]) {
@@ -266,7 +357,7 @@ pub(crate) fn load_with<'a>(
     loaded
 }
 
-fn slug(s: &str) -> String {
+pub(crate) fn slug(s: &str) -> String {
     let s: String = s
         .chars()
         .map(|c| {
@@ -327,8 +418,14 @@ fn experiment_section(
             }
         }
     }
-    // The table of test results, beside the paper's numbers.
-    let _ = writeln!(out, "| condition | trials | test | test reward | stuck (of 10 runs) | stuck, shape (of 10) | frozen (of 10 runs) | paper |\n|---|---|---|---|---|---|---|---|");
+    // The table of test results, beside the paper's numbers (the second
+    // part's: beside the task's success measure).
+    let tasks = e.part == Part::Beyond;
+    if tasks {
+        let _ = writeln!(out, "| condition | trials | test | test reward | success | stuck (of 10 runs) | stuck, shape (of 10) | frozen (of 10 runs) |\n|---|---|---|---|---|---|---|---|");
+    } else {
+        let _ = writeln!(out, "| condition | trials | test | test reward | stuck (of 10 runs) | stuck, shape (of 10) | frozen (of 10 runs) | paper |\n|---|---|---|---|---|---|---|---|");
+    }
     for (k, l) in loaded.iter().enumerate() {
         for (ti, test) in e.tests.iter().enumerate() {
             let t = test.for_subject(&l.condition.subject);
@@ -345,6 +442,27 @@ fn experiment_section(
                 (Some(_), None) => "(no number)".into(),
                 _ => String::new(),
             };
+            let paper_cell =
+                if tasks {
+                    let success = l.success(test);
+                    let success = if success.is_empty() {
+                        "–".into()
+                    } else {
+                        summary(&success, seed + 4)
+                    };
+                    // The success column comes before the stuck columns.
+                    let row =
+                        format!(
+                    "| {} | {} | {} (T = {}, {} runs, {}) | {} | {success} | {} | {} | {} |",
+                    label(l.condition), l.records.len(), t.name, t.steps, t.runs, t.order,
+                    summary(&reward, seed), summary(&stuck, seed + 5),
+                    summary(&l.recurrent(test), seed + 6), summary(&l.frozen(test), seed + 7)
+                );
+                    let _ = writeln!(out, "{row}");
+                    continue;
+                } else {
+                    paper_cell
+                };
             let _ = writeln!(
                 out,
                 "| {} | {} | {} (T = {}, {} runs, {}) | {} | {} | {} | {} | {} |",
@@ -381,7 +499,12 @@ fn experiment_section(
             let (Some(a), Some(b)) = (find(&c.a), find(&c.b)) else {
                 continue;
             };
-            let (row, check) = compare_check(c, a, b, &e.tests[0]);
+            let test = c
+                .test
+                .as_ref()
+                .and_then(|n| e.tests.iter().find(|t| t.name == *n))
+                .unwrap_or(&e.tests[0]);
+            let (row, check) = compare_check(c, a, b, test);
             out += &row;
             checks.push(check);
         }
@@ -393,6 +516,7 @@ fn experiment_section(
         View::Rules => out += &rules_view(dir, e, loaded)?,
         View::HandVsLearned => out += &hand_vs_learned(dir, e, loaded, paper, &mut checks)?,
         View::StuckPictures => out += &stuck_pictures(dir, e, loaded)?,
+        View::Films => out += &crate::films::films(dir, e, loaded)?,
     }
     Ok((out, checks))
 }
@@ -407,7 +531,7 @@ pub(crate) fn compare_check(
     let metric = |l: &Loaded| match c.metric.as_str() {
         "learning" => l.learning(),
         "early" => l.early(),
-        _ => l.reward(first),
+        _ => l.reward_sample(first),
     };
     let (va, vb) = (metric(a), metric(b));
     let t = welch_t_test(&va, &vb);
@@ -423,9 +547,10 @@ pub(crate) fn compare_check(
         Claim::Same => t.p >= 0.05 || t.p.is_nan(),
     };
     let what = match c.metric.as_str() {
-        "learning" => "learning reward, last 1,000 episodes",
-        "early" => "learning reward, first quarter of the episodes",
-        _ => "test reward",
+        "learning" => "learning reward, last 1,000 episodes".to_string(),
+        "early" => "learning reward, first quarter of the episodes".to_string(),
+        _ if c.test.is_some() => format!("test reward, {}", first.name),
+        _ => "test reward".to_string(),
     };
     let row = format!(
         "| {relation} ({}) | {:.2} vs {:.2} ({what}) | t = {:.2}, df = {:.1}, p = {:.3} |\n",
@@ -574,7 +699,7 @@ fn curves(e: &Experiment, loaded: &[Loaded], panel: &str) -> Option<CurveFigure>
 }
 
 /// The trial with the highest mean reward in the first test.
-fn best<'a>(e: &Experiment, l: &'a Loaded) -> Option<&'a TrialRecord> {
+pub(crate) fn best<'a>(e: &Experiment, l: &'a Loaded) -> Option<&'a TrialRecord> {
     let key = e.tests[0].for_subject(&l.condition.subject).key();
     let score = |r: &TrialRecord| {
         r.tests
@@ -598,12 +723,11 @@ fn rules_view(dir: &Path, e: &Experiment, loaded: &[Loaded]) -> Result<String, S
         return Ok("(no policy yet)\n\n".into());
     };
     let file = record.policy.as_ref().expect("best has a policy");
-    let start = Robot::block(file.config.modules).expect("checked");
     let protocol = TestProtocol {
         runs: 20,
         ..file.config.test
     };
-    let distilled = distill(file, &start, &protocol, 0, 8);
+    let distilled = distill(file, &file.config.world(), &protocol, 0, 8);
     let pictures = rule_pictures(&distilled);
     let style = Style::default();
     let stem = format!("{}-rules", e.id);
@@ -635,12 +759,12 @@ pub fn rule_pictures(distilled: &Distilled) -> Vec<RulePicture> {
 /// Frames of one run of a controller, every `every` steps.
 fn film<C: srmr_lattice::Controller>(
     controller: &mut C,
-    modules: usize,
+    start: &Robot,
     steps: usize,
     seed: u64,
     permute: bool,
 ) -> Vec<Frame> {
-    let mut robot = Robot::block(modules).expect("checked");
+    let mut robot = start.clone();
     let mut rng = stream(seed, 0);
     if permute {
         robot.shuffle_modules(&mut rng);
@@ -738,15 +862,10 @@ fn hand_vs_learned(
     // Figure 8: both robots, the same frames.
     let file = record.policy.as_ref().expect("best has a policy");
     let mut policy = PolicyController::new(file.policies.clone(), false);
-    let learned_frames = film(
-        &mut policy,
-        file.config.modules,
-        test.steps,
-        8,
-        file.policies.len() > 1,
-    );
+    let start = file.config.world().start;
+    let learned_frames = film(&mut policy, &start, test.steps, 8, file.policies.len() > 1);
     let mut hand_rules = srmr_control::builtin("hand").expect("shipped");
-    let hand_frames = film(&mut hand_rules, file.config.modules, test.steps, 8, false);
+    let hand_frames = film(&mut hand_rules, &start, test.steps, 8, false);
     for (name, frames, what) in [
         ("fig8a", &learned_frames, "best GAPS policy"),
         ("fig8b", &hand_frames, "hand-designed gait"),
@@ -774,7 +893,7 @@ fn stuck_pictures(dir: &Path, e: &Experiment, loaded: &[Loaded]) -> Result<Strin
         let file = record.policy.as_ref().expect("filtered");
         let mut policy = PolicyController::new(file.policies.clone(), false);
         for k in 0..test.runs {
-            let mut robot = Robot::block(file.config.modules).expect("checked");
+            let mut robot = file.config.world().start;
             let mut rng = stream(record.seed, 7000 + k);
             let mut recorder = Recorder::every(1);
             Episode {

@@ -11,7 +11,6 @@ use crate::store::{
 };
 use rayon::prelude::*;
 use srmr_control::{builtin, Uniform};
-use srmr_lattice::Robot;
 use srmr_learn::{test_policies, test_runs, train, Mode, PolicyFile, TestProtocol, TestRun};
 use std::collections::btree_map::{BTreeMap, Entry};
 use std::path::Path;
@@ -210,12 +209,17 @@ pub fn run_job(job: &Job) -> TrialRecord {
     let test_seed = |t: &Test| fnv1a(format!("{seed}/{}", t.key()).as_bytes());
     let (curve, policy) = match &job.subject {
         Subject::Learn(config) => {
-            let start = Robot::block(config.modules).expect("a checked config");
-            let trained = train(config, &start, seed, |_| {});
+            let world = config.world();
+            let trained = train(config, &world, seed, |_| {});
             for t in &job.tests {
                 tests.insert(
                     t.key(),
-                    test_policies(&trained.policies, &start, &protocol(t), test_seed(t)),
+                    test_policies(
+                        &trained.policies,
+                        &t.world_for(&job.subject),
+                        &protocol(t),
+                        test_seed(t),
+                    ),
                 );
             }
             let curve = trained
@@ -228,16 +232,16 @@ pub fn run_job(job: &Job) -> TrialRecord {
                 .then(|| PolicyFile::new(config.clone(), seed, trained.policies));
             (curve, policy)
         }
-        Subject::Controller { name, modules } => {
-            let start = Robot::block(*modules).expect("checked modules");
+        Subject::Controller { name, .. } => {
             for t in &job.tests {
+                let world = t.world_for(&job.subject);
                 let runs: Vec<TestRun> = match builtin(name) {
                     Some(mut rules) => {
                         let mut greedy = rules.clone();
                         test_runs(
                             &mut rules,
                             &mut greedy,
-                            &start,
+                            &world,
                             &protocol(t),
                             test_seed(t),
                             false,
@@ -246,7 +250,7 @@ pub fn run_job(job: &Job) -> TrialRecord {
                     None => test_runs(
                         &mut Uniform,
                         &mut Uniform,
-                        &start,
+                        &world,
                         &protocol(t),
                         test_seed(t),
                         false,

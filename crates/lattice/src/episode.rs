@@ -172,6 +172,15 @@ impl EpisodeResult {
     pub fn reward(&self) -> f64 {
         self.displacement.iter().map(|&d| d as f64).sum::<f64>() / self.displacement.len() as f64
     }
+
+    /// The rewards of the paper's task, East locomotion: each module's
+    /// displacement, and their mean.
+    pub fn east_rewards(&self) -> crate::Rewards {
+        crate::Rewards {
+            modules: self.displacement.iter().map(|&d| d as f64).collect(),
+            robot: self.reward(),
+        }
+    }
 }
 
 /// An episode: `steps` time steps with turns in `order`.

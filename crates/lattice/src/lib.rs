@@ -52,10 +52,10 @@ pub use episode::{Controller, Episode, EpisodeResult, Observer, Turn, TurnOrder}
 pub use input::InputError;
 pub use neighbourhood::{forced_corners, geometric_moves, prescreen, Neighbourhood};
 pub use observe::{ExtendedObservation, Observation, Support};
-pub use robot::{InvalidRobot, Robot};
+pub use robot::{block_cells, InvalidRobot, Robot};
 pub use shape::{Shape, ShapeError};
-pub use task::{Direction, Rewards, Task, TaskError, TaskSpec};
-pub use world::{Terrain, WorldError, MAX_EXTENT};
+pub use task::{Direction, Rewards, Task, TaskSpec};
+pub use world::{Terrain, World, WorldError, MAX_EXTENT};
 
 /// The portable, seedable generator behind every random choice in srmr.
 pub type SimRng = rand_xoshiro::Xoshiro256PlusPlus;

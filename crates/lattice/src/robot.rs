@@ -564,7 +564,8 @@ fn links_faces<R: Reach>(
     false
 }
 
-pub(crate) fn block_cells(n: usize) -> Vec<Cell> {
+/// The cells of the start block of `n` modules (SPEC section 6), module `i` at index `i`.
+pub fn block_cells(n: usize) -> Vec<Cell> {
     if n == 0 {
         return Vec::new();
     }

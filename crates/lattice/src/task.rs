@@ -2,8 +2,8 @@
 //! each module's reward and the robot's over a run, and a success measure.
 
 use crate::action::Cell;
+use crate::world::WorldError;
 use serde::{Deserialize, Serialize};
-use std::fmt;
 
 /// A task as configs write it: `[task]`, or `--task` on the command line.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -60,23 +60,8 @@ impl Default for Direction {
     }
 }
 
-/// A task that cannot be set: which key, and why.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct TaskError {
-    pub key: String,
-    pub problem: String,
-}
-
-impl fmt::Display for TaskError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "`{}`: {}", self.key, self.problem)
-    }
-}
-
-impl std::error::Error for TaskError {}
-
-fn bad(key: &str, problem: impl Into<String>) -> TaskError {
-    TaskError {
+fn bad(key: &str, problem: impl Into<String>) -> WorldError {
+    WorldError {
         key: format!("task.{key}"),
         problem: problem.into(),
     }
@@ -116,26 +101,27 @@ impl TaskSpec {
     /// The task for a robot starting on `start` among `obstacles`, checked:
     /// a goal must have a free cell, a target shape one cell per module,
     /// none on an obstacle or below the ground.
-    pub fn resolve(&self, start: &[Cell], obstacles: &[Cell]) -> Result<Task, TaskError> {
+    pub fn resolve(&self, start: &[Cell], obstacles: &[Cell]) -> Result<Task, WorldError> {
         let blocked = |c: &Cell| c.y < 0 || obstacles.binary_search(c).is_ok();
         match self {
             TaskSpec::Locomotion { direction } => {
-                let (x, y) =
-                    match direction {
-                        Direction::Named(n) => match n.as_str() {
-                            "E" => (1.0, 0.0),
-                            "W" => (-1.0, 0.0),
-                            "N" => (0.0, 1.0),
-                            "S" => (0.0, -1.0),
-                            other => return Err(bad(
+                let (x, y) = match direction {
+                    Direction::Named(n) => match n.as_str() {
+                        "E" => (1.0, 0.0),
+                        "W" => (-1.0, 0.0),
+                        "N" => (0.0, 1.0),
+                        "S" => (0.0, -1.0),
+                        other => {
+                            return Err(bad(
                                 "direction",
                                 format!(
                                     "unknown direction `{other}` (expected E, W, N, S or [dx, dy])"
                                 ),
-                            )),
-                        },
-                        Direction::Vector([x, y]) => (*x, *y),
-                    };
+                            ))
+                        }
+                    },
+                    Direction::Vector([x, y]) => (*x, *y),
+                };
                 let norm = (x * x + y * y).sqrt();
                 if !(norm.is_finite() && norm > 0.0) {
                     return Err(bad(
@@ -264,6 +250,26 @@ impl Task {
             Task::Shape { .. } => modules.iter().sum(),
         };
         Rewards { modules, robot }
+    }
+
+    /// How far along the task a robot on `cells` is, for progress criteria
+    /// (a test run is stuck when this advanced less than 0.5 over its last
+    /// steps): locomotion, the centre of mass along the direction (East:
+    /// its `x`); goal, minus its distance to the goal; shape, the target
+    /// cells occupied.
+    pub fn progress(&self, cells: &[Cell]) -> f64 {
+        let n = cells.len() as f64;
+        let x = cells.iter().map(|c| c.x as f64).sum::<f64>() / n;
+        let y = || cells.iter().map(|c| c.y as f64).sum::<f64>() / n;
+        match self {
+            _ if self.is_east() => x,
+            Task::Locomotion { ux, uy } => x * ux + y() * uy,
+            Task::Goal { .. } => -self.distance(x, y()),
+            Task::Shape { target } => cells
+                .iter()
+                .filter(|c| target.binary_search(c).is_ok())
+                .count() as f64,
+        }
     }
 
     /// Euclidean distance from a point to the goal region (0 inside it).

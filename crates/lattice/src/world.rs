@@ -4,6 +4,7 @@
 use crate::action::Cell;
 use crate::limits::MAX_OBSTACLES;
 use crate::robot::{InvalidRobot, Robot};
+use crate::task::{Task, TaskSpec};
 use rand::{RngExt, SeedableRng};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -314,6 +315,45 @@ impl Terrain {
                     m
                 }
             })
+    }
+}
+
+/// A world: the start robot among its obstacles, and the task.
+#[derive(Clone, Debug)]
+pub struct World {
+    pub start: Robot,
+    pub task: Task,
+}
+
+impl World {
+    /// The paper's world: flat ground, East locomotion.
+    pub fn flat(start: Robot) -> World {
+        World {
+            start,
+            task: Task::default(),
+        }
+    }
+
+    /// `terrain` around `block` (or the terrain's own start), with `task`
+    /// resolved against it; each error names its key.
+    pub fn new(terrain: &Terrain, task: &TaskSpec, block: Vec<Cell>) -> Result<World, WorldError> {
+        let start = terrain.place(block)?;
+        let task = task.resolve(start.cells(), start.obstacles())?;
+        Ok(World { start, task })
+    }
+
+    /// The same terrain and task with `start` (checked among the obstacles).
+    pub fn with_start(&self, start: Robot) -> Result<World, WorldError> {
+        let start = start
+            .among(self.start.obstacles().to_vec())
+            .map_err(|e| WorldError {
+                key: "world".into(),
+                problem: format!("the start robot: {e}"),
+            })?;
+        Ok(World {
+            start,
+            task: self.task.clone(),
+        })
     }
 }
 

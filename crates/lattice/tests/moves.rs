@@ -1,19 +1,34 @@
 //! Hand-worked cases for every move rule (SPEC 3), the observations (SPEC 4)
-//! and pre-screening (SPEC 5), through the public `Robot` API. Every case is
-//! also checked against the reference model, which keeps the model honest.
+//! and pre-screening (SPEC 5), through the public `Robot` API, and for
+//! obstacles (`docs/worlds.md`). Every case is also checked against the
+//! reference model, which keeps the model honest.
 
 mod reference;
 
 use reference::Model;
-use srmr_lattice::{Action, ActionSet, Cell, Observation, Robot, Support};
+use srmr_lattice::{
+    Action, ActionSet, Cell, InvalidRobot, Neighbourhood, Observation, Robot, Support, Turn,
+};
 use Action::*;
 
 /// A robot drawn as text, top row first, the last line is `y = 0`, column 0
-/// is `x = 0`: `o` is module 0 (the one under test), `#` the others.
+/// is `x = 0`: `o` is module 0 (the one under test), `#` the others, `X`
+/// obstacles. Without obstacles, the robot is made by `Robot::new`.
 fn robot(art: &str) -> Robot {
+    let (cells, obstacles) = world(art);
+    if obstacles.is_empty() {
+        Robot::new(cells).expect("test robots are valid")
+    } else {
+        Robot::with_obstacles(cells, obstacles).expect("test worlds are valid")
+    }
+}
+
+/// The module cells (the `o` first) and obstacle cells of a drawing.
+fn world(art: &str) -> (Vec<Cell>, Vec<Cell>) {
     let rows: Vec<&str> = art.lines().filter(|l| !l.trim().is_empty()).collect();
     let mut mover = Vec::new();
     let mut others = Vec::new();
+    let mut obstacles = Vec::new();
     for (r, line) in rows.iter().enumerate() {
         let y = (rows.len() - 1 - r) as i32;
         for (x, ch) in line.trim().chars().enumerate() {
@@ -21,6 +36,7 @@ fn robot(art: &str) -> Robot {
             match ch {
                 'o' => mover.push(c),
                 '#' => others.push(c),
+                'X' => obstacles.push(c),
                 '.' => {}
                 _ => panic!("bad character {ch:?} in {art}"),
             }
@@ -28,13 +44,27 @@ fn robot(art: &str) -> Robot {
     }
     assert_eq!(mover.len(), 1, "draw exactly one `o`");
     mover.extend(others);
-    Robot::new(mover).expect("test robots are valid")
+    (mover, obstacles)
+}
+
+/// The module at `(x, y)`.
+fn at(r: &Robot, x: i32, y: i32) -> usize {
+    r.cells()
+        .iter()
+        .position(|&c| c == Cell::new(x, y))
+        .unwrap()
 }
 
 /// Module 0's executable moves, checked against the reference model.
 fn executable(r: &Robot) -> Vec<&'static str> {
-    let fast = r.executable(0);
-    assert_eq!(fast, Model::of(r).executable(0), "reference disagrees");
+    executable_of(r, 0)
+}
+
+/// A module's executable moves, checked against the reference model.
+fn executable_of(r: &Robot, i: usize) -> Vec<&'static str> {
+    let fast = r.executable(i);
+    assert_eq!(fast, Model::of(r).executable(i), "reference disagrees");
+    assert_eq!(fast, r.executable_all()[i], "executable_all disagrees");
     fast.names()
 }
 
@@ -356,12 +386,7 @@ fn support_bits_one_hop_and_multi_hop() {
     // Column x = 0 hangs from column x = 1: (0,1)-(0,3), with (0,0) empty.
     let r = robot("o#\n##\n##\n.#");
     let m = Model::of(&r);
-    let at = |x, y| {
-        r.cells()
-            .iter()
-            .position(|&c| c == Cell::new(x, y))
-            .unwrap()
-    };
+    let at = |x, y| at(&r, x, y);
     let bits = |i| {
         (
             r.support_bit(i, Support::OneHop),
@@ -391,4 +416,208 @@ fn reference_directions_match_the_action_table() {
         assert_eq!(Action::MOVES[k].offset(), *d);
         assert_eq!(Action::MOVES[k].index(), k + 1);
     }
+}
+
+// ---- Obstacles (docs/worlds.md): they block like the ground, are no
+// substrate, take no part in connectivity, and a module on one is grounded. ----
+
+#[test]
+fn no_slide_along_an_obstacle_face() {
+    // With a module at SE the mover slides East; with an obstacle there it
+    // only pivots on its South neighbour to the West.
+    assert_eq!(executable(&robot("o.\n##")), ["E", "SW"]);
+    let mut r = robot("o.\n#X");
+    assert_eq!(executable(&r), ["SW"]);
+    refused(&mut r, E);
+    // Up a wall of obstacles: no slide North along it, only the pivot on
+    // the West neighbour.
+    let mut r = robot("..X\n#oX");
+    assert_eq!(executable(&r), ["NW"]);
+    refused(&mut r, N);
+    moves_to(&mut r, NW, (0, 1));
+}
+
+#[test]
+fn no_pivot_around_an_obstacle() {
+    // Alone next to an obstacle, or alone on top of one, a module has
+    // nothing to pivot around.
+    assert_eq!(executable(&robot("o#")), ["NE"]);
+    let mut r = robot("oX");
+    assert_eq!(executable(&r), Vec::<&str>::new());
+    refused(&mut r, NE);
+    assert_eq!(executable(&robot("o\n#")), ["SE", "SW"]);
+    let mut r = robot("o\nX");
+    assert!(r.is_grounded(0));
+    assert_eq!(executable(&r), Vec::<&str>::new());
+    refused(&mut r, SE);
+    refused(&mut r, SW);
+}
+
+#[test]
+fn convex_refused_when_it_would_sweep_an_obstacle() {
+    // Pivot on E to NE sweeps N, where the obstacle is.
+    let mut r = robot("X.\no#");
+    assert_eq!(executable(&r), Vec::<&str>::new());
+    refused(&mut r, NE);
+    // Pivot on S to SE sweeps E, where the obstacle is; SW sweeps a free W.
+    let mut r = robot("oX\n#.");
+    assert_eq!(executable(&r), ["SW"]);
+    refused(&mut r, SE);
+    moves_to(&mut r, SW, (-1, 0));
+}
+
+#[test]
+fn never_onto_an_obstacle() {
+    // Slide E along the row below onto an obstacle, or pivot onto one.
+    let mut r = robot("oX\n##");
+    refused(&mut r, E);
+    let mut r = robot(".X\no#");
+    refused(&mut r, NE);
+    assert_eq!(executable(&r), Vec::<&str>::new());
+}
+
+#[test]
+fn last_module_on_an_obstacle_cannot_step_off_into_the_air() {
+    // The mover stands on an obstacle; its neighbour hangs over empty air.
+    // NE passes the convex rule and cuts nothing, but afterwards nothing
+    // would be grounded.
+    let mut r = robot("o#\nX.");
+    let m = Model::of(&r);
+    assert!(r.is_grounded(0) && !r.is_grounded(1));
+    assert!(m.move_rule(0, NE as usize) && !m.is_cut(0));
+    assert_eq!(executable(&r), Vec::<&str>::new());
+    refused(&mut r, NE);
+    // The hanging neighbour may move: the mover keeps the robot grounded.
+    assert_eq!(executable_of(&r, 1), ["NW"]);
+    // With the neighbour grounded too, NE is fine.
+    let mut r = robot("o#\nXX");
+    assert!(r.is_grounded(1));
+    assert_eq!(executable(&r), ["NE"]);
+    moves_to(&mut r, NE, (1, 2));
+    // The last grounded module may go from one obstacle top to another,
+    // but not up into the air.
+    let mut r = robot("##\no.\nXX");
+    assert_eq!(executable(&r), ["E"]);
+    refused(&mut r, NW);
+    moves_to(&mut r, E, (1, 1));
+    assert!(r.is_grounded(0));
+}
+
+#[test]
+fn standing_on_an_obstacle_lets_others_leave_the_ground() {
+    // On flat ground the mover is the last module on y = 0: it may slide
+    // West along the ground row but not climb NE.
+    let mut r = robot("##\n.o");
+    assert_eq!(executable(&r), ["W"]);
+    refused(&mut r, NE);
+    // With the module above the obstacle grounded, it may climb.
+    let mut r = robot("##\nXo");
+    assert!(r.is_grounded(at(&r, 0, 1)));
+    assert_eq!(executable(&r), ["NE"]);
+    moves_to(&mut r, NE, (2, 1));
+    assert!(r.cells().iter().all(|c| c.y > 0));
+    assert_eq!((0..3).filter(|&i| r.is_grounded(i)).count(), 1);
+}
+
+#[test]
+fn obstacles_do_not_hold_the_robot_together() {
+    // Two halves joined only through an obstacle are two robots.
+    let (cells, obstacles) = world("oX#");
+    assert!(matches!(
+        Robot::with_obstacles(cells, obstacles),
+        Err(InvalidRobot::Disconnected(..))
+    ));
+    // The top middle module links the halves; NE and NW pass the convex
+    // rule but would leave them linked only through the obstacle.
+    let mut r = robot("#o#\n#X#");
+    let m = Model::of(&r);
+    assert!(m.move_rule(0, NE as usize) && m.move_rule(0, NW as usize) && m.is_cut(0));
+    assert_eq!(executable(&r), Vec::<&str>::new());
+    refused(&mut r, NE);
+    refused(&mut r, NW);
+}
+
+#[test]
+fn blocked_around_reads_ground_and_obstacles_observations_do_not() {
+    let r = robot("X..\nXo#\n.#X");
+    let m = Model::of(&r);
+    // The mover at (1, 1): obstacles at SE, W and NW.
+    assert_eq!(r.blocked_around(0), Neighbourhood::of(&[SE, W, NW]));
+    assert_eq!(Turn::new(&r, 0, 0).blocked(), r.blocked_around(0).0);
+    // The module at (1, 0): the ground below, the obstacles at E and NW.
+    let bottom = at(&r, 1, 0);
+    assert_eq!(
+        r.blocked_around(bottom),
+        Neighbourhood::of(&[E, SE, S, SW, NW])
+    );
+    for i in 0..r.len() {
+        assert_eq!(r.blocked_around(i).0, m.solid_ring(i));
+        assert_eq!(r.observe(i).bits(), m.observe(i));
+    }
+    // Obstacles read as empty, as the ground does.
+    assert_eq!(r.observe(0), obs(&[E, S]));
+    assert_eq!(r.neighbourhood(0), Neighbourhood::of(&[E, S]));
+    // Grounded: on the ground row, or on an obstacle; not on a module.
+    assert!(!r.is_grounded(0));
+    assert!(r.is_grounded(bottom));
+    assert!(r.is_grounded(at(&r, 2, 1)));
+    assert!(r.is_obstacle(Cell::new(2, 0)) && !r.is_obstacle(Cell::new(1, 0)));
+    assert!(r.is_blocked(Cell::new(0, 1)) && r.is_blocked(Cell::new(5, -1)));
+    assert!(!r.is_blocked(Cell::new(1, 1)) && !r.is_blocked(Cell::new(1, 2)));
+    assert_eq!(
+        r.obstacles(),
+        [Cell::new(0, 1), Cell::new(0, 2), Cell::new(2, 0)]
+    );
+}
+
+#[test]
+fn support_bits_count_an_obstacle_as_ground() {
+    // A column of three standing on an obstacle, and the same column with
+    // the obstacle replaced by air held up from the side.
+    let r = robot("o\n#\n#\nX");
+    for y in 1..4 {
+        let i = at(&r, 0, y);
+        assert!(!r.support_bit(i, Support::OneHop));
+        assert!(!r.support_bit(i, Support::MultiHop));
+    }
+    let r = robot("o.\n#.\n##\n.#");
+    let m = Model::of(&r);
+    assert_eq!(
+        (
+            r.support_bit(0, Support::OneHop),
+            r.support_bit(0, Support::MultiHop)
+        ),
+        (false, true)
+    );
+    for i in 0..r.len() {
+        assert_eq!(r.support_bit(i, Support::OneHop), m.support_one_hop(i));
+        assert_eq!(r.support_bit(i, Support::MultiHop), m.support_multi_hop(i));
+    }
+}
+
+#[test]
+fn invalid_worlds_are_refused() {
+    let (cells, _) = world("o#");
+    assert_eq!(
+        Robot::with_obstacles(cells.clone(), vec![Cell::new(1, 0)]).err(),
+        Some(InvalidRobot::OnObstacle(Cell::new(1, 0)))
+    );
+    assert_eq!(
+        Robot::with_obstacles(cells.clone(), vec![Cell::new(5, -1)]).err(),
+        Some(InvalidRobot::ObstacleBelowGround(Cell::new(5, -1)))
+    );
+    // Lifted one row, beside an obstacle but on none: not grounded.
+    let lifted: Vec<Cell> = cells.iter().map(|c| Cell::new(c.x, c.y + 1)).collect();
+    assert_eq!(
+        Robot::with_obstacles(lifted.clone(), vec![Cell::new(2, 1)]).err(),
+        Some(InvalidRobot::Ungrounded)
+    );
+    assert_eq!(
+        Robot::new(lifted.clone()).err(),
+        Some(InvalidRobot::Floating)
+    );
+    // On an obstacle it stands; without it, `among` refuses it again.
+    let r = Robot::with_obstacles(lifted, vec![Cell::new(1, 0)]).unwrap();
+    assert!(r.is_valid() && r.is_grounded(1) && !r.is_grounded(0));
+    assert_eq!(r.among(Vec::new()).err(), Some(InvalidRobot::Floating));
 }

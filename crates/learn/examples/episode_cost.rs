@@ -60,16 +60,19 @@ fn main() {
             let mut total = 0.0;
             for _ in 0..n {
                 let mut robot = start.clone();
-                total += gaps
-                    .learn(&mut robot, &episode, 0.0, 1.0, &mut rng)
-                    .reward();
+                total += gaps.learn(&mut robot, &episode, 0.0, 1.0, &mut rng).robot;
             }
             println!("total reward {total}");
         }
         "train" => {
             for mode in [Mode::Centralized, Mode::Distributed] {
                 let t = Instant::now();
-                train(&config(mode), &start, 1, |_| {});
+                train(
+                    &config(mode),
+                    &srmr_lattice::World::flat(start.clone()),
+                    1,
+                    |_| {},
+                );
                 let us = t.elapsed().as_secs_f64() * 1e6 / n as f64;
                 println!("{mode:?}: {us:.1} us per learning episode");
             }

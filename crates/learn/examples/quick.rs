@@ -1,5 +1,4 @@
 //! Quick look: `cargo run --release -p srmr-learn --example quick -- [learner] [modules] [episodes] [seeds]`.
-use srmr_lattice::Robot;
 use srmr_learn::*;
 fn main() {
     let a: Vec<String> = std::env::args().collect();
@@ -16,10 +15,10 @@ fn main() {
     }
     .resolve()
     .unwrap();
-    let start = Robot::block(modules).unwrap();
+    let world = config.world();
     for seed in 0..seeds {
         let t = std::time::Instant::now();
-        let trained = train(&config, &start, seed, |_| {});
+        let trained = train(&config, &world, seed, |_| {});
         let secs = t.elapsed().as_secs_f64();
         let last: f64 = trained
             .curve
@@ -29,7 +28,7 @@ fn main() {
             .map(|p| p.reward)
             .sum::<f64>()
             / 100.0;
-        let runs = test_policies(&trained.policies, &start, &config.test, 1000 + seed);
+        let runs = test_policies(&trained.policies, &world, &config.test, 1000 + seed);
         let (m, sd) = mean_sd(&runs);
         let stuck = runs.iter().filter(|r| r.stuck).count();
         println!(

@@ -5,7 +5,7 @@ use crate::schedule::Schedule;
 use crate::space::ObservationSpace;
 use serde::{Deserialize, Serialize};
 use srmr_lattice::limits::{MAX_MODULES, MAX_STEPS};
-use srmr_lattice::{Support, TurnOrder};
+use srmr_lattice::{Support, TaskSpec, Terrain, TurnOrder, World};
 use std::fmt;
 
 /// Episodes of one trial, IGAPS stages included (10 million): the learning
@@ -21,6 +21,10 @@ pub const MAX_RUNS: u64 = 1_000_000;
 /// `partial_strength`: beyond it every softmax is one-hot anyway, and sums
 /// of parameters could overflow.
 pub const MAX_MAGNITUDE: f64 = 1e6;
+
+/// Modules of a robot in a world or task beyond the paper's (100,000): the
+/// world is built and checked each time a config is resolved.
+pub const MAX_WORLD_MODULES: usize = 100_000;
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -53,6 +57,9 @@ pub enum ObservationKind {
     Moore,
     /// The 12-bit extended neighbourhood of figure 9a.
     Extended,
+    /// The Moore neighbourhood and 8 bits more, one per Moore cell that is
+    /// ground or an obstacle (16 bits; `docs/worlds.md`).
+    MooreBlocked,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -152,6 +159,12 @@ pub struct LearnConfig {
     pub beta: Option<Schedule>,
     /// How the learned policy is tested.
     pub test: TestProtocol,
+    /// The terrain (`docs/worlds.md`). Default: flat, the paper's.
+    #[serde(skip_serializing_if = "Terrain::is_flat")]
+    pub world: Terrain,
+    /// What the robot is rewarded for. Default: locomotion East, the paper's.
+    #[serde(skip_serializing_if = "TaskSpec::is_default")]
+    pub task: TaskSpec,
 }
 
 impl Default for LearnConfig {
@@ -176,6 +189,8 @@ impl Default for LearnConfig {
             alpha: None,
             beta: None,
             test: TestProtocol::default(),
+            world: Terrain::Flat,
+            task: TaskSpec::default(),
         }
     }
 }
@@ -261,7 +276,8 @@ impl LearnConfig {
         let mut at = &mut table;
         loop {
             let part = path.next().unwrap_or_default();
-            let known = at.contains_key(part) || (part == "alpha" || part == "beta");
+            // Tables left out when they hold their defaults.
+            let known = at.contains_key(part) || ["alpha", "beta", "world", "task"].contains(&part);
             if part.is_empty() || !known {
                 return Err(bad(key, "no such config key"));
             }
@@ -380,6 +396,7 @@ impl LearnConfig {
                 ));
             }
         }
+        self.check_world()?;
         match self.incremental {
             Incremental::ByModule if self.modules < 2 => {
                 Err(bad("modules", "IGAPS by module needs at least 2 modules"))
@@ -393,6 +410,67 @@ impl LearnConfig {
             )),
             _ => Ok(()),
         }
+    }
+
+    /// The start block of `modules` among the terrain (or the terrain's own
+    /// start robot), and the task. Checked by [`LearnConfig::resolve`].
+    pub fn world(&self) -> World {
+        self.build_world().expect("a resolved config")
+    }
+
+    fn build_world(&self) -> Result<World, ConfigError> {
+        World::new(
+            &self.world,
+            &self.task,
+            srmr_lattice::block_cells(self.modules),
+        )
+        .map_err(|e| bad(&e.key, e.problem))
+    }
+
+    /// Whether the paper's world: flat ground, East locomotion.
+    pub fn is_flat(&self) -> bool {
+        self.world.is_flat() && self.task.is_default()
+    }
+
+    fn check_world(&self) -> Result<(), ConfigError> {
+        if self.observation == ObservationKind::MooreBlocked && self.mode == Mode::Distributed {
+            return Err(bad("observation", "moore-blocked policies are centralized: a table of 589,824 parameters per module would pass the policy file's size limit"));
+        }
+        if self.is_flat() {
+            return Ok(()); // the start block, checked with `modules`
+        }
+        if let Some(start) = self.world.start().filter(|s| s.len() != self.modules) {
+            return Err(bad(
+                "modules",
+                format!(
+                    "the world's start robot has {} modules, not {}",
+                    start.len(),
+                    self.modules
+                ),
+            ));
+        }
+        if self.modules > MAX_WORLD_MODULES {
+            return Err(bad(
+                "modules",
+                format!(
+                    "worlds and tasks beyond the paper's take at most {MAX_WORLD_MODULES} modules"
+                ),
+            ));
+        }
+        let world = self.build_world()?;
+        for n in self.stage_sizes() {
+            if matches!(self.task, TaskSpec::Shape { .. }) {
+                return Err(bad("incremental", "a target shape has one cell per module of the target robot; IGAPS stages have fewer"));
+            }
+            let stage = srmr_lattice::Robot::block(n).map_err(|e| bad("modules", e.to_string()))?;
+            world.with_start(stage).map_err(|e| {
+                bad(
+                    "incremental",
+                    format!("the IGAPS stage of {n} modules: {}", e.problem),
+                )
+            })?;
+        }
+        Ok(())
     }
 
     /// The side `k` when `modules = k * k`, `k >= 2`.
@@ -413,6 +491,7 @@ impl LearnConfig {
     pub fn space(&self) -> ObservationSpace {
         ObservationSpace {
             extended: self.observation == ObservationKind::Extended,
+            blocked: self.observation == ObservationKind::MooreBlocked,
             support: match self.support {
                 SupportKind::None => None,
                 SupportKind::OneHop => Some(Support::OneHop),

@@ -21,7 +21,7 @@ use crate::policy::Policy;
 use crate::space::ObservationSpace;
 use rand::Rng;
 use serde::Serialize;
-use srmr_lattice::{geometric_moves, Action, Controller, Robot, Turn};
+use srmr_lattice::{geometric_moves, Action, Controller, Turn, World};
 use std::fmt::Write as _;
 
 /// The most frequent observations of a policy's test runs and what the
@@ -115,7 +115,7 @@ impl<C: Controller> Controller for Counting<'_, C> {
     }
 }
 
-/// Runs the test runs of `file`'s policies from `start` under `protocol`
+/// Runs the test runs of `file`'s policies in `world` under `protocol`
 /// (sampling at the policies' beta, exactly the runs `test_policies` makes
 /// with `seed`; the greedy freeze checks are not counted) and distills the
 /// `top` most frequently met observations.
@@ -127,22 +127,22 @@ impl<C: Controller> Controller for Counting<'_, C> {
 ///
 /// Works for any representation (tabular or log-linear), since it only asks
 /// the policy for `pi(. | o)`. Panics when `file` has no policies, or
-/// distributed ones that are not one per module of `start`, which
+/// distributed ones that are not one per module of the world's start, which
 /// [`PolicyFile::read`] refuses.
 pub fn distill(
     file: &PolicyFile,
-    start: &Robot,
+    world: &World,
     protocol: &TestProtocol,
     seed: u64,
     top: usize,
 ) -> Distilled {
-    distill_with(file, start, protocol, seed, top, &mut || {})
+    distill_with(file, world, protocol, seed, top, &mut || {})
 }
 
 /// [`distill`], calling `on_run` after each test run (for progress bars).
 pub fn distill_with(
     file: &PolicyFile,
-    start: &Robot,
+    world: &World,
     protocol: &TestProtocol,
     seed: u64,
     top: usize,
@@ -160,7 +160,7 @@ pub fn distill_with(
     let permute = policies.len() > 1;
     let runs: Vec<TestRun> = (0..protocol.runs)
         .map(|k| {
-            let run = test_run(&mut sampled, &mut greedy, start, protocol, seed, permute, k);
+            let run = test_run(&mut sampled, &mut greedy, world, protocol, seed, permute, k);
             on_run();
             run
         })
@@ -408,6 +408,7 @@ mod tests {
     use crate::config::{LearnConfig, SupportKind};
     use crate::policy::Representation;
     use srmr_control::RuleSet;
+    use srmr_lattice::Robot;
     use srmr_lattice::{stream, Observation, Support};
 
     /// A policy with strong random preferences, so that modules move about.
@@ -437,7 +438,7 @@ mod tests {
     #[test]
     fn rows_are_the_most_frequent_observations_in_order() {
         let file = random_file(ObservationSpace::MOORE, 3);
-        let start = Robot::block(6).unwrap();
+        let start = World::flat(Robot::block(6).unwrap());
         let all = distill(&file, &start, &protocol(), 9, usize::MAX);
         assert_eq!(all.turns, 4 * 30 * 6);
         assert_eq!(all.rules.len(), all.distinct);
@@ -483,8 +484,8 @@ mod tests {
         assert_eq!(text.matches(" @ ").count(), 4);
     }
 
-    fn start_block() -> Robot {
-        Robot::block(6).unwrap()
+    fn start_block() -> World {
+        World::flat(Robot::block(6).unwrap())
     }
 
     #[test]
@@ -555,6 +556,7 @@ mod tests {
             },
             ObservationSpace {
                 extended: true,
+                blocked: false,
                 ..ObservationSpace::MOORE
             },
         ];
@@ -616,6 +618,7 @@ mod tests {
     fn extra_bits_are_spelled_out() {
         let space = ObservationSpace {
             extended: true,
+            blocked: false,
             support: Some(Support::OneHop),
             ..ObservationSpace::MOORE
         };

@@ -6,16 +6,18 @@ use crate::sampling::PolicyCache;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 use srmr_lattice::{
-    stream, Action, Cell, Controller, Episode, EpisodeResult, Observer, Robot, Turn,
+    stream, Action, Cell, Controller, Episode, EpisodeResult, Observer, Robot, Task, Turn, World,
 };
 
 /// One test run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TestRun {
+    /// The robot's reward under the task over the `T` steps.
     pub reward: f64,
     /// The centre of mass advanced less than 0.5 cells over the last
-    /// `max(10, T/5)` steps (a locally optimal configuration, figure 11).
+    /// `max(10, T/5)` steps (a locally optimal configuration, figure 11);
+    /// in other tasks, the task's progress ([`Task::progress`]) did.
     pub stuck: bool,
     /// Under the greedy policy the robot reached a configuration where no
     /// module's chosen move executes.
@@ -29,6 +31,14 @@ pub struct TestRun {
     /// steps, for each window `w` of [`advance_windows`]: `stuck` is
     /// `advances[1] < 0.5`, and other progress criteria can be read off.
     pub advances: [f64; 4],
+    /// The task's success measure ([`Task::success`]): for a goal, 1 when
+    /// a module reached it at some step up to `T`; for a shape, the
+    /// fraction of the target occupied at step `T`. None for locomotion.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub success: Option<f64>,
+    /// For a goal: the first step (0 = the start) at which a module was in it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reached: Option<usize>,
 }
 
 /// The windows of [`TestRun::advances`] for a run of `steps` steps:
@@ -88,56 +98,77 @@ impl Controller for PolicyController {
     }
 }
 
-/// What a test run watches: the centre of mass over its first `steps`
-/// steps, each module's `x` at the start and at step `steps` (the reward),
-/// and the configuration's hash after every step of the whole run.
-struct Watch {
+/// What a test run watches: the task's progress over its first `steps`
+/// steps (the centre of mass's `x`, for the paper's task), each module's
+/// cell at the start and at step `steps` (the reward), when a goal was
+/// first reached, and the configuration's hash after every step of the
+/// whole run.
+struct Watch<'a> {
+    task: &'a Task,
     steps: usize,
-    start_x: Vec<i32>,
-    end_x: Vec<i32>,
+    start: Vec<Cell>,
+    end: Vec<Cell>,
     centroids: Vec<f64>,
     shapes: Vec<u64>,
+    reached: Option<usize>,
 }
 
-impl Watch {
-    fn new(steps: usize) -> Watch {
+impl<'a> Watch<'a> {
+    fn new(task: &'a Task, steps: usize) -> Watch<'a> {
         Watch {
+            task,
             steps,
-            start_x: Vec::new(),
-            end_x: Vec::new(),
+            start: Vec::new(),
+            end: Vec::new(),
             centroids: Vec::with_capacity(steps + 1),
             shapes: Vec::with_capacity(RECURRENCE_FACTOR * steps + 1),
+            reached: None,
         }
     }
 
     /// After step `step` (0: the start).
     fn record(&mut self, step: usize, robot: &Robot) {
         if step <= self.steps {
-            self.centroids.push(robot.centroid_x());
+            self.centroids.push(self.task.progress(robot.cells()));
+            if self.reached.is_none()
+                && matches!(self.task, Task::Goal { .. })
+                && self.task.success(robot.cells()) == Some(1.0)
+            {
+                self.reached = Some(step);
+            }
         }
         if step == self.steps {
-            self.end_x = robot.cells().iter().map(|c| c.x).collect();
+            self.end = robot.cells().to_vec();
         }
         self.shapes.push(shape_hash(robot));
     }
 
-    /// The reward of the first `steps` steps, as [`EpisodeResult::reward`] of a run that long.
+    /// The reward of the first `steps` steps; for the paper's task, as
+    /// [`EpisodeResult::reward`] of a run that long.
     fn reward(&self) -> f64 {
-        EpisodeResult {
-            displacement: self
-                .end_x
+        if self.task.is_east() {
+            let displacement = self
+                .end
                 .iter()
-                .zip(&self.start_x)
-                .map(|(x, x0)| x - x0)
-                .collect(),
+                .zip(&self.start)
+                .map(|(a, b)| a.x - b.x)
+                .collect();
+            return EpisodeResult { displacement }.reward();
         }
-        .reward()
+        self.task.rewards(&self.start, &self.end).robot
+    }
+
+    fn success(&self) -> Option<f64> {
+        match self.task {
+            Task::Goal { .. } => Some(self.reached.is_some() as i32 as f64),
+            _ => self.task.success(&self.end),
+        }
     }
 }
 
-impl Observer for Watch {
+impl Observer for Watch<'_> {
     fn start(&mut self, robot: &Robot) {
-        self.start_x = robot.cells().iter().map(|c| c.x).collect();
+        self.start = robot.cells().to_vec();
         self.record(0, robot);
     }
     fn step_end(&mut self, t: usize, robot: &Robot) {
@@ -192,19 +223,20 @@ pub fn is_stuck(centroids: &[f64]) -> bool {
     centroids[steps] - centroids[steps - window] < 0.5
 }
 
-/// `protocol.runs` test runs: run `k` samples with the stream `(seed, 2k)`
-/// and checks for freezing greedily with `(seed, 2k + 1)`. With `permute`,
-/// modules are shuffled over the start cells first (distributed policies).
+/// `protocol.runs` test runs in `world`: run `k` samples with the stream
+/// `(seed, 2k)` and checks for freezing greedily with `(seed, 2k + 1)`.
+/// With `permute`, modules are shuffled over the start cells first
+/// (distributed policies).
 pub fn test_runs<S: Controller, G: Controller>(
     sampled: &mut S,
     greedy: &mut G,
-    start: &Robot,
+    world: &World,
     protocol: &TestProtocol,
     seed: u64,
     permute: bool,
 ) -> Vec<TestRun> {
     (0..protocol.runs)
-        .map(|k| test_run(sampled, greedy, start, protocol, seed, permute, k))
+        .map(|k| test_run(sampled, greedy, world, protocol, seed, permute, k))
         .collect()
 }
 
@@ -212,7 +244,7 @@ pub fn test_runs<S: Controller, G: Controller>(
 pub fn test_run<S: Controller, G: Controller>(
     sampled: &mut S,
     greedy: &mut G,
-    start: &Robot,
+    world: &World,
     protocol: &TestProtocol,
     seed: u64,
     permute: bool,
@@ -225,11 +257,11 @@ pub fn test_run<S: Controller, G: Controller>(
         order: protocol.order,
     };
     let mut rng = stream(seed, 2 * k);
-    let mut robot = start.clone();
+    let mut robot = world.start.clone();
     if permute {
         robot.shuffle_modules(&mut rng);
     }
-    let mut watch = Watch::new(protocol.steps);
+    let mut watch = Watch::new(&world.task, protocol.steps);
     Episode {
         steps: RECURRENCE_FACTOR * protocol.steps,
         ..episode
@@ -238,7 +270,7 @@ pub fn test_run<S: Controller, G: Controller>(
     let c = &watch.centroids;
     let advances = advance_windows(protocol.steps).map(|w| c[c.len() - 1] - c[c.len() - 1 - w]);
     let mut rng = stream(seed, 2 * k + 1);
-    let mut robot = start.clone();
+    let mut robot = world.start.clone();
     if permute {
         robot.shuffle_modules(&mut rng);
     }
@@ -250,13 +282,15 @@ pub fn test_run<S: Controller, G: Controller>(
         frozen: stall.frozen,
         recurrent: is_recurrent(&watch.shapes, protocol.steps),
         advances,
+        success: watch.success(),
+        reached: watch.reached,
     }
 }
 
 /// Test runs of learned policies.
 pub fn test_policies(
     policies: &[Policy],
-    start: &Robot,
+    world: &World,
     protocol: &TestProtocol,
     seed: u64,
 ) -> Vec<TestRun> {
@@ -265,7 +299,7 @@ pub fn test_policies(
     test_runs(
         &mut sampled,
         &mut greedy,
-        start,
+        world,
         protocol,
         seed,
         policies.len() > 1,

@@ -5,7 +5,7 @@ use crate::policy::{Policy, Representation};
 use crate::sampling::PolicyCache;
 use crate::space::ObservationSpace;
 use rand::Rng;
-use srmr_lattice::{Action, Controller, Episode, EpisodeResult, Robot, Turn};
+use srmr_lattice::{Action, Controller, Episode, EpisodeResult, Rewards, Robot, Task, Turn};
 
 /// One learner's experience in an episode: `N(o)`, times `o` was observed,
 /// and `C(o, a)`, times `a` was taken after `o`. A turn's
@@ -128,6 +128,7 @@ pub struct Gaps {
     policies: Vec<Policy>,
     caches: Vec<PolicyCache>,
     counts: Vec<Counts>,
+    task: Task,
 }
 
 impl Gaps {
@@ -145,7 +146,14 @@ impl Gaps {
             policies,
             caches: vec![PolicyCache::default(); n],
             counts: vec![Counts::new(size); n],
+            task: Task::default(),
         }
+    }
+
+    /// The same learner rewarded for `task` (default: the paper's, East
+    /// locomotion).
+    pub fn with_task(self, task: Task) -> Gaps {
+        Gaps { task, ..self }
     }
 
     pub fn is_centralized(&self) -> bool {
@@ -170,20 +178,21 @@ impl Gaps {
         alpha: f64,
         beta: f64,
         rng: &mut R,
-    ) -> EpisodeResult {
-        let result = self.act(robot, episode, beta, rng);
-        self.update(&result, alpha);
-        result
+    ) -> Rewards {
+        let rewards = self.act(robot, episode, beta, rng);
+        self.update(&rewards, alpha);
+        rewards
     }
 
-    /// Runs an episode at `beta`, counting experience, without updating.
+    /// Runs an episode at `beta`, counting experience, without updating;
+    /// returns the task's rewards.
     pub fn act<R: Rng + ?Sized>(
         &mut self,
         robot: &mut Robot,
         episode: &Episode,
         beta: f64,
         rng: &mut R,
-    ) -> EpisodeResult {
+    ) -> Rewards {
         assert!(
             self.is_centralized() || self.policies.len() == robot.len(),
             "one policy per module"
@@ -205,6 +214,7 @@ impl Gaps {
             robot.shuffle_modules(rng);
         }
         let space = self.policies[0].space;
+        let start = (!self.task.is_east()).then(|| robot.cells().to_vec());
         let result = match (self.is_centralized(), space.is_moore()) {
             (true, true) => self.run::<true, true, R>(robot, episode, rng),
             (true, false) => self.run::<true, false, R>(robot, episode, rng),
@@ -212,7 +222,10 @@ impl Gaps {
             (false, false) => self.run::<false, false, R>(robot, episode, rng),
         };
         self.counts.iter_mut().for_each(Counts::tally);
-        result
+        match start {
+            None => result.east_rewards(),
+            Some(start) => self.task.rewards(&start, robot.cells()),
+        }
     }
 
     /// The episode with an actor compiled for one kind of learner.
@@ -232,13 +245,13 @@ impl Gaps {
     }
 
     /// The update after an episode: `theta += alpha * R * trace`.
-    pub fn update(&mut self, result: &EpisodeResult, alpha: f64) {
+    pub fn update(&mut self, rewards: &Rewards, alpha: f64) {
         let centralized = self.is_centralized();
         for (k, policy) in self.policies.iter_mut().enumerate() {
             let reward = if centralized {
-                result.reward()
+                rewards.robot
             } else {
-                result.displacement[k] as f64
+                rewards.modules[k]
             };
             if reward == 0.0 {
                 continue;

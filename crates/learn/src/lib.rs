@@ -17,15 +17,14 @@
 //!
 //! ```
 //! use srmr_learn::{test_policies, train, LearnConfig};
-//! use srmr_lattice::Robot;
 //!
 //! let config = LearnConfig { modules: 4, episodes: 200, steps: 20, ..LearnConfig::default() }
 //!     .resolve()
 //!     .unwrap();
-//! let start = Robot::block(config.modules).unwrap();
-//! let trained = train(&config, &start, 7, |_| {});
+//! let world = config.world(); // the start block on flat ground, East locomotion
+//! let trained = train(&config, &world, 7, |_| {});
 //! assert_eq!(trained.curve.len(), 200);
-//! let runs = test_policies(&trained.policies, &start, &config.test, 1);
+//! let runs = test_policies(&trained.policies, &world, &config.test, 1);
 //! assert_eq!(runs.len(), 10);
 //! ```
 
@@ -44,7 +43,7 @@ mod stats;
 mod td;
 mod trial;
 
-pub use config::{complete_schedules, MAX_EPISODES, MAX_MAGNITUDE, MAX_RUNS};
+pub use config::{complete_schedules, MAX_EPISODES, MAX_MAGNITUDE, MAX_RUNS, MAX_WORLD_MODULES};
 pub use config::{
     ConfigError, Incremental, Init, LearnConfig, Learner, Mode, ObservationKind, SupportKind,
     TestProtocol,

@@ -18,10 +18,11 @@ pub enum Representation {
     LogLinear { masks: Vec<Mask> },
 }
 
-/// Parameters of one policy at most (2^17): the largest tabular space,
-/// extended with the support bit, needs 8,192 × 9 = 73,728. Policy files
-/// with more are refused while they are read, before they take memory.
-pub const MAX_PARAMETERS: usize = 1 << 17;
+/// Parameters of one policy at most (1,179,648): what the largest tabular
+/// space, `moore-blocked` with the support bit, needs (131,072 × 9).
+/// Policy files with more are refused while they are read, before they
+/// take memory.
+pub const MAX_PARAMETERS: usize = (1 << 17) * 9;
 
 /// `pi(a | o) ∝ exp(beta * score(o, a))` over the actions allowed after `o`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -11,6 +11,10 @@ use srmr_lattice::{ActionSet, Observation, Support, Turn};
 pub struct ObservationSpace {
     /// The 12-bit extended observation (figure 9a) instead of the 8-bit Moore one.
     pub extended: bool,
+    /// The `moore-blocked` observation: bits 8..16 say which Moore cells
+    /// are ground or obstacles (`docs/worlds.md`). Left out of files when false.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub blocked: bool,
     /// The communicated support bit (section 4.2.6); a module whose bit is
     /// set may only take NOP.
     pub support: Option<Support>,
@@ -22,6 +26,7 @@ impl ObservationSpace {
     /// The paper's basic space: Moore observation, all nine actions.
     pub const MOORE: ObservationSpace = ObservationSpace {
         extended: false,
+        blocked: false,
         support: None,
         prescreen: false,
     };
@@ -29,12 +34,14 @@ impl ObservationSpace {
     /// Whether a module observes just its Moore neighbourhood (pre-screened
     /// or not).
     pub fn is_moore(&self) -> bool {
-        !self.extended && self.support.is_none()
+        !self.extended && !self.blocked && self.support.is_none()
     }
 
     fn base_bits(&self) -> u32 {
         if self.extended {
             12
+        } else if self.blocked {
+            16
         } else {
             8
         }
@@ -50,6 +57,8 @@ impl ObservationSpace {
     pub fn observe(&self, turn: &Turn<'_>) -> usize {
         let base = if self.extended {
             turn.extended().index()
+        } else if self.blocked {
+            turn.observation().index() | (turn.blocked() as usize) << 8
         } else {
             turn.observation().index()
         };
@@ -67,6 +76,15 @@ impl ObservationSpace {
     /// Whether the support bit is set in an observation index.
     pub fn support_bit(&self, index: usize) -> bool {
         self.support.is_some() && index >> self.base_bits() & 1 == 1
+    }
+
+    /// Blocked bits (ground or obstacle, in Moore order) of a `moore-blocked` index.
+    pub fn blocked_bits(&self, index: usize) -> u8 {
+        if self.blocked {
+            (index >> 8) as u8
+        } else {
+            0
+        }
     }
 
     /// Far bits (2N, 2E, 2S, 2W) of an extended observation index.

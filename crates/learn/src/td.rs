@@ -6,7 +6,7 @@ use crate::softmax::boltzmann;
 use crate::space::ObservationSpace;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
-use srmr_lattice::{Action, Controller, Episode, EpisodeResult, Robot, Turn};
+use srmr_lattice::{Action, Cell, Controller, Episode, Rewards, Robot, Task, Turn};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -22,12 +22,13 @@ pub enum TdKind {
 struct Pending {
     o: usize,
     a: Action,
-    x: i32,
+    at: Cell,
 }
 
 /// A temporal-difference learner with Boltzmann exploration. The reward of a
-/// transition is the module's own East displacement over its action. At the
-/// end of an episode the last transitions are terminal (no bootstrap).
+/// transition is the module's own reward under the task over its action
+/// (the paper's: its East displacement). At the end of an episode the last
+/// transitions are terminal (no bootstrap).
 #[derive(Clone, Debug)]
 pub struct TdLearner {
     pub kind: TdKind,
@@ -38,6 +39,7 @@ pub struct TdLearner {
     alpha: f64,
     beta: f64,
     pending: Vec<Option<Pending>>,
+    task: Task,
 }
 
 impl TdLearner {
@@ -50,7 +52,13 @@ impl TdLearner {
             alpha: 0.0,
             beta: 1.0,
             pending: Vec::new(),
+            task: Task::default(),
         }
+    }
+
+    /// The same learner rewarded for `task` (default: East locomotion).
+    pub fn with_task(self, task: Task) -> TdLearner {
+        TdLearner { task, ..self }
     }
 
     /// Runs one learning episode with rate `alpha` and inverse temperature `beta`.
@@ -61,19 +69,23 @@ impl TdLearner {
         alpha: f64,
         beta: f64,
         rng: &mut R,
-    ) -> EpisodeResult {
+    ) -> Rewards {
         self.alpha = alpha;
         self.beta = beta;
         self.pending = vec![None; robot.len()];
+        let start = (!self.task.is_east()).then(|| robot.cells().to_vec());
         let result = episode.run(robot, self, rng, &mut ());
         for (m, pending) in std::mem::take(&mut self.pending).into_iter().enumerate() {
             if let Some(p) = pending {
-                let r = (robot.cell(m).x - p.x) as f64;
+                let r = self.task.module_reward(p.at, robot.cell(m));
                 let q = &mut self.q[p.o * 9 + p.a.index()];
                 *q += alpha * (r - *q);
             }
         }
-        result
+        match start {
+            None => result.east_rewards(),
+            Some(start) => self.task.rewards(&start, robot.cells()),
+        }
     }
 
     fn row(&self, o: usize) -> &[f64; 9] {
@@ -85,7 +97,7 @@ impl Controller for TdLearner {
     fn choose<R: Rng + ?Sized>(&mut self, turn: &Turn<'_>, rng: &mut R) -> Action {
         let o = self.space.observe(turn);
         let allowed = self.space.allowed(o);
-        let x = turn.cell().x;
+        let at = turn.cell();
         let explore = |q: &[f64; 9], rng: &mut R| sample(&boltzmann(q, self.beta, allowed), rng);
         let next = match self.kind {
             TdKind::QLearning => {
@@ -94,7 +106,7 @@ impl Controller for TdLearner {
                         .iter()
                         .map(|a| self.row(o)[a.index()])
                         .fold(f64::NEG_INFINITY, f64::max);
-                    let target = (x - p.x) as f64 + self.gamma * best;
+                    let target = self.task.module_reward(p.at, at) + self.gamma * best;
                     let q = &mut self.q[p.o * 9 + p.a.index()];
                     *q += self.alpha * (target - *q);
                 }
@@ -103,14 +115,15 @@ impl Controller for TdLearner {
             TdKind::Sarsa => {
                 let next = explore(self.row(o), rng);
                 if let Some(p) = self.pending[turn.module] {
-                    let target = (x - p.x) as f64 + self.gamma * self.row(o)[next.index()];
+                    let target =
+                        self.task.module_reward(p.at, at) + self.gamma * self.row(o)[next.index()];
                     let q = &mut self.q[p.o * 9 + p.a.index()];
                     *q += self.alpha * (target - *q);
                 }
                 next
             }
         };
-        self.pending[turn.module] = Some(Pending { o, a: next, x });
+        self.pending[turn.module] = Some(Pending { o, a: next, at });
         next
     }
 }

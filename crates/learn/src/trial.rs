@@ -8,7 +8,7 @@ use crate::policy::{Policy, Representation};
 use crate::td::{TdKind, TdLearner};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
-use srmr_lattice::{stream, Action, Episode, Robot};
+use srmr_lattice::{stream, Action, Episode, Robot, World};
 
 /// One learning episode's outcome.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -73,11 +73,12 @@ pub fn set_partial_policy(policy: &mut Policy, strength: f64) {
     }
 }
 
-/// Runs a learning trial from `start` (the target robot) with `seed`.
-/// `on_episode` sees every episode as it ends (for progress bars).
+/// Runs a learning trial in `world` (its start is the target robot; see
+/// [`LearnConfig::world`]) with `seed`. `on_episode` sees every episode as
+/// it ends (for progress bars).
 pub fn train(
     config: &LearnConfig,
-    start: &Robot,
+    world: &World,
     seed: u64,
     mut on_episode: impl FnMut(&CurvePoint),
 ) -> Trained {
@@ -95,8 +96,14 @@ pub fn train(
         .map(|n| (Some(n), config.stage_episodes))
         .chain([(None, config.episodes)])
         .collect();
+    let start = &world.start;
     let robot_of = |size: Option<usize>| match size {
-        Some(n) => Robot::block(n).expect("a stage is smaller than the checked target"),
+        Some(n) => {
+            world
+                .with_start(Robot::block(n).expect("a stage is smaller than the checked target"))
+                .expect("stages checked with the config")
+                .start
+        }
         None => start.clone(),
     };
     let mut curve = Vec::with_capacity(config.total_episodes() as usize);
@@ -123,12 +130,12 @@ pub fn train(
                 1
             };
             let policies = (0..n).map(|_| initial_policy(config, &mut rng)).collect();
-            let mut gaps = Gaps::distributed(policies);
+            let mut gaps = Gaps::distributed(policies).with_task(world.task.clone());
             for &(size, episodes) in &stages {
                 let robot = robot_of(size);
                 for _ in 0..episodes {
                     step(&robot, &mut |r, a, b| {
-                        gaps.learn(r, &episode, a, b, &mut rng).reward()
+                        gaps.learn(r, &episode, a, b, &mut rng).robot
                     });
                 }
             }
@@ -141,12 +148,13 @@ pub fn train(
                 TdKind::QLearning
             };
             let init = initial_policy(config, &mut rng);
-            let mut td = TdLearner::new(kind, init.space, init.theta, config.gamma);
+            let mut td = TdLearner::new(kind, init.space, init.theta, config.gamma)
+                .with_task(world.task.clone());
             for &(size, episodes) in &stages {
                 let robot = robot_of(size);
                 for _ in 0..episodes {
                     step(&robot, &mut |r, a, b| {
-                        td.learn(r, &episode, a, b, &mut rng).reward()
+                        td.learn(r, &episode, a, b, &mut rng).robot
                     });
                 }
             }

@@ -3,7 +3,6 @@
 //! concurrently in threads (no hidden global state), and another seed gives
 //! another result.
 
-use srmr_lattice::Robot;
 use srmr_learn::{train, Incremental, LearnConfig, Learner, Mode, PolicyFile, SupportKind};
 
 fn configs() -> Vec<LearnConfig> {
@@ -49,9 +48,9 @@ fn configs() -> Vec<LearnConfig> {
 /// and the learned part alone (the file also records the seed, so it always
 /// differs between seeds).
 fn run(config: &LearnConfig, seed: u64) -> (String, String) {
-    let start = Robot::block(config.modules).unwrap();
+    let world = config.world();
     let mut seen = 0;
-    let trained = train(config, &start, seed, |_| seen += 1);
+    let trained = train(config, &world, seed, |_| seen += 1);
     assert_eq!(seen, trained.curve.len(), "on_episode sees every episode");
     let curve = serde_json::to_string(&trained.curve).unwrap();
     let learned = serde_json::to_string(&trained.policies).unwrap() + &curve;

@@ -4,7 +4,7 @@
 //! the sum of the per-module changes.
 
 use rand::Rng;
-use srmr_lattice::{stream, Action, Controller, Episode, EpisodeResult, Robot, Turn, TurnOrder};
+use srmr_lattice::{stream, Action, Controller, Episode, Rewards, Robot, Turn, TurnOrder};
 use srmr_learn::{
     add_trace, standard_masks, Counts, Gaps, ObservationSpace, Policy, PolicyCache, Representation,
 };
@@ -116,9 +116,9 @@ fn pooled_trace_is_the_sum_of_module_traces() {
                 policy.beta,
                 &mut stream(seed, 1),
             );
-            assert_eq!(lived, result);
+            assert_eq!(lived, result.east_rewards());
             assert_eq!(gaps.counts(0).visited(), recorder.pooled.visited());
-            gaps.update(&result, alpha);
+            gaps.update(&result.east_rewards(), alpha);
             let change: Vec<f64> = gaps.policies()[0]
                 .theta
                 .iter()
@@ -161,10 +161,11 @@ fn centralized_update_is_the_sum_of_distributed_updates() {
             // Every module gets the same reward: the total displacement D
             // (an integer, so it fits in a per-module displacement; the
             // centralized reward of [D; n] is their mean, D).
-            let total: i32 = res_c.displacement.iter().sum();
-            assert_ne!(total, 0, "pick a seed with a non-zero reward");
-            let same = EpisodeResult {
-                displacement: vec![total; n],
+            let total: f64 = res_c.modules.iter().sum();
+            assert_ne!(total, 0.0, "pick a seed with a non-zero reward");
+            let same = Rewards {
+                modules: vec![total; n],
+                robot: total,
             };
             let alpha = 0.02;
             centralized.update(&same, alpha);
@@ -199,7 +200,7 @@ fn centralized_update_is_the_sum_of_distributed_updates() {
             own.update(&res_d, alpha);
             let mut change_own = vec![0.0; policy.theta.len()];
             for (k, p) in own.policies().iter().enumerate() {
-                let r_k = res_d.displacement[k] as f64;
+                let r_k = res_d.modules[k];
                 let want: Vec<f64> = trace(&policy, own.counts(k), alpha * r_k);
                 let change: Vec<f64> = p
                     .theta

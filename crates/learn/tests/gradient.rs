@@ -6,7 +6,7 @@
 //! differentiated numerically by central differences, so the check does not
 //! lean on the code it checks.
 
-use srmr_lattice::{Action, Episode, EpisodeResult, Robot, Support, TurnOrder};
+use srmr_lattice::{Action, Episode, Rewards, Robot, Support, TurnOrder};
 use srmr_learn::{
     add_trace, standard_masks, Counts, Gaps, ObservationSpace, Policy, Representation,
 };
@@ -83,7 +83,7 @@ fn numerical_gradient(policy: &Policy, counts: &Counts, params: &[usize]) -> Vec
 /// Runs one learning episode (without updating) from a policy with
 /// non-trivial parameters, trying seeds until the reward is non-zero so that
 /// `R * gradient` is not trivially zero.
-fn episode(mut policy: Policy, robot: &Robot, beta: f64) -> (Gaps, EpisodeResult) {
+fn episode(mut policy: Policy, robot: &Robot, beta: f64) -> (Gaps, Rewards) {
     let mut rng = srmr_lattice::stream(11, 0);
     // Parameters of order 1, so that the probabilities are far from uniform.
     policy.randomize(1.0, &mut rng);
@@ -95,7 +95,7 @@ fn episode(mut policy: Policy, robot: &Robot, beta: f64) -> (Gaps, EpisodeResult
         let mut gaps = Gaps::centralized(policy.clone());
         let mut r = robot.clone();
         let result = gaps.act(&mut r, &episode, beta, &mut srmr_lattice::stream(seed, 1));
-        if result.reward() != 0.0 {
+        if result.robot != 0.0 {
             return (gaps, result);
         }
     }
@@ -146,15 +146,16 @@ fn assert_cached_probabilities_are_the_policy(gaps: &Gaps) {
 
 /// `Gaps::update(alpha)` adds `alpha * R * trace` to theta, with the
 /// centralized reward `R` of the episode's result.
-fn assert_update(mut gaps: Gaps, result: &EpisodeResult, exact: bool) {
+fn assert_update(mut gaps: Gaps, result: &Rewards, exact: bool) {
     let alpha = 0.037;
-    let reward = result.reward();
+    let reward = result.robot;
     let before = gaps.policies()[0].theta.clone();
     let unit = trace(&gaps, 1.0);
     // A zero reward changes nothing.
     gaps.update(
-        &EpisodeResult {
-            displacement: vec![0; result.displacement.len()],
+        &Rewards {
+            modules: vec![0.0; result.modules.len()],
+            robot: 0.0,
         },
         alpha,
     );
@@ -185,11 +186,13 @@ const SPACES: [ObservationSpace; 3] = [
     ObservationSpace::MOORE,
     ObservationSpace {
         extended: false,
+        blocked: false,
         support: Some(Support::OneHop),
         prescreen: true,
     },
     ObservationSpace {
         extended: true,
+        blocked: false,
         support: None,
         prescreen: false,
     },
@@ -204,7 +207,7 @@ fn tabular_trace_is_gradient_over_beta() {
                 let (gaps, result) = episode(policy, &Robot::block(n).unwrap(), beta);
                 assert_eq!(gaps.policies()[0].beta, beta);
                 assert_cached_probabilities_are_the_policy(&gaps);
-                let reward = result.reward();
+                let reward = result.robot;
                 // A table row only enters ln P through its own observation:
                 // differentiate the visited rows, the rest has gradient 0.
                 let rows: Vec<usize> = gaps
@@ -240,7 +243,7 @@ fn loglinear_trace_is_gradient() {
             );
             let (gaps, result) = episode(policy, &Robot::block(n).unwrap(), beta);
             assert_cached_probabilities_are_the_policy(&gaps);
-            let reward = result.reward();
+            let reward = result.robot;
             let all: Vec<usize> = (0..gaps.policies()[0].theta.len()).collect();
             let grad = numerical_gradient(&gaps.policies()[0], gaps.counts(0), &all);
             // Beta is inside Lambda: trace = gradient.

@@ -88,6 +88,7 @@ fn indicator_llgaps_is_gaps_times_beta() {
         ObservationSpace::MOORE,
         ObservationSpace {
             extended: false,
+            blocked: false,
             support: Some(Support::MultiHop),
             prescreen: true,
         },

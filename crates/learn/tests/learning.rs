@@ -9,7 +9,6 @@
 //! the margin of 1.5 cells below holds for every seed tried, not only this one.
 
 use srmr_control::Uniform;
-use srmr_lattice::Robot;
 use srmr_learn::{mean_sd, test_policies, test_runs, train, LearnConfig, TestProtocol};
 
 #[test]
@@ -27,14 +26,14 @@ fn gaps_beats_random_and_its_own_start() {
     }
     .resolve()
     .unwrap();
-    let start = Robot::block(config.modules).unwrap();
+    let world = config.world();
 
-    let trained = train(&config, &start, 2008, |_| {});
-    let (learned, _) = mean_sd(&test_policies(&trained.policies, &start, &config.test, 1));
+    let trained = train(&config, &world, 2008, |_| {});
+    let (learned, _) = mean_sd(&test_policies(&trained.policies, &world, &config.test, 1));
     let (random, _) = mean_sd(&test_runs(
         &mut Uniform,
         &mut Uniform,
-        &start,
+        &world,
         &config.test,
         1,
         false,

@@ -26,26 +26,31 @@ fn robots() -> Vec<Robot> {
 const SPACES: [ObservationSpace; 5] = [
     ObservationSpace {
         extended: false,
+        blocked: false,
         support: None,
         prescreen: true,
     },
     ObservationSpace {
         extended: true,
+        blocked: false,
         support: None,
         prescreen: true,
     },
     ObservationSpace {
         extended: false,
+        blocked: false,
         support: Some(Support::OneHop),
         prescreen: false,
     },
     ObservationSpace {
         extended: false,
+        blocked: false,
         support: Some(Support::MultiHop),
         prescreen: false,
     },
     ObservationSpace {
         extended: false,
+        blocked: false,
         support: Some(Support::MultiHop),
         prescreen: true,
     },

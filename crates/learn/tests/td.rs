@@ -40,7 +40,7 @@ fn two_modules_by_hand() {
             order: TurnOrder::Fixed,
         };
         let result = td.learn(&mut robot, &episode, alpha, 1.0, &mut stream(1, 0));
-        assert_eq!(result.displacement, [2, 1]);
+        assert_eq!(result.modules, [2.0, 1.0]);
 
         // Step 1, module 0: (E, NE) -> S with reward 1. The bootstrap is
         // max_a Q(S, a) = Q(S, SE) = 50 for Q-learning, and Q(S, SE) = 50
@@ -182,7 +182,11 @@ fn episodes_match_the_update_rule() {
                     0.0,
                     &mut stream(seed, 1),
                 );
-                assert_eq!(result, recorded, "the learner lived the recorded episode");
+                assert_eq!(
+                    result,
+                    recorded.east_rewards(),
+                    "the learner lived the recorded episode"
+                );
                 let mut want = q0.clone();
                 replay(kind, &space, &mut want, &recorder.steps, &end, alpha, gamma);
                 for (k, (got, want)) in td.q.iter().zip(&want).enumerate() {

@@ -4,6 +4,21 @@
 //! cells live in a `HashSet`, every rule is a direct transcription of its
 //! SPEC sentence, and connectivity is a full breadth-first search each time.
 //! No tables, no grid, no shortcuts; slow and obvious on purpose.
+//!
+//! Worlds with obstacles (`docs/worlds.md`) extend SPEC as follows, and the
+//! model transcribes these sentences just as plainly:
+//!
+//! - Obstacles are static cells at `y >= 0`. Like the ground they block: no
+//!   move may end on one or sweep one. They are no substrate: a module does
+//!   not slide along or pivot around an obstacle. They take no part in
+//!   connectivity (the robot is 4-connected through modules only).
+//! - A module is *grounded* when the cell directly below it is ground
+//!   (`y = -1`) or an obstacle. A move executes only if the robot minus the
+//!   mover stays 4-connected and some module is grounded afterwards. On a
+//!   flat world, grounded is SPEC's "on `y = 0`".
+//! - Observations read obstacles as empty, as they read the ground; the
+//!   support protocols count a grounded module as supported (on flat ground,
+//!   SPEC's "on `y = 0`").
 
 // Each test file uses a different part of the model.
 #![allow(dead_code)]
@@ -209,22 +224,37 @@ pub fn prescreen(obs: u8) -> ActionSet {
 }
 
 /// The robot as a list of module cells (module `i` at `cells[i]`) plus the
-/// same cells as a set.
+/// same cells as a set, and the world's obstacle cells (none on flat ground).
 #[derive(Clone, Debug)]
 pub struct Model {
     cells: Vec<Xy>,
     occupied: HashSet<Xy>,
+    obstacles: HashSet<Xy>,
 }
 
 impl Model {
+    /// A robot on flat ground.
     pub fn new(cells: Vec<Xy>) -> Model {
-        let occupied: HashSet<Xy> = cells.iter().copied().collect();
-        assert_eq!(occupied.len(), cells.len(), "two modules on one cell");
-        Model { cells, occupied }
+        Model::with_obstacles(cells, Vec::new())
     }
 
+    /// A robot among obstacle cells (duplicates allowed).
+    pub fn with_obstacles(cells: Vec<Xy>, obstacles: Vec<Xy>) -> Model {
+        let occupied: HashSet<Xy> = cells.iter().copied().collect();
+        assert_eq!(occupied.len(), cells.len(), "two modules on one cell");
+        Model {
+            cells,
+            occupied,
+            obstacles: obstacles.into_iter().collect(),
+        }
+    }
+
+    /// The simulator's robot and the obstacles it was given, as a model.
     pub fn of(robot: &Robot) -> Model {
-        Model::new(robot.cells().iter().map(|&c| xy(c)).collect())
+        Model::with_obstacles(
+            robot.cells().iter().map(|&c| xy(c)).collect(),
+            robot.obstacles().iter().map(|&c| xy(c)).collect(),
+        )
     }
 
     pub fn cells(&self) -> &[Xy] {
@@ -240,17 +270,48 @@ impl Model {
         self.occupied.contains(&c)
     }
 
-    pub fn blocked(&self, c: Xy) -> bool {
-        self.occ(c) || c.1 < 0
+    pub fn obstacle(&self, c: Xy) -> bool {
+        self.obstacles.contains(&c)
     }
 
-    /// SPEC 1: distinct cells with `y >= 0`, 4-connected, one on `y = 0`.
+    /// The obstacle cells, sorted, without duplicates.
+    pub fn obstacles(&self) -> Vec<Xy> {
+        let mut v: Vec<Xy> = self.obstacles.iter().copied().collect();
+        v.sort();
+        v
+    }
+
+    /// Ground or obstacle: blocks moves, is no substrate.
+    pub fn solid(&self, c: Xy) -> bool {
+        c.1 < 0 || self.obstacle(c)
+    }
+
+    pub fn blocked(&self, c: Xy) -> bool {
+        self.occ(c) || self.solid(c)
+    }
+
+    /// A module at `c` is grounded: the cell directly below is ground or an
+    /// obstacle.
+    pub fn grounded_at(&self, c: Xy) -> bool {
+        self.solid((c.0, c.1 - 1))
+    }
+
+    /// How many modules are grounded.
+    pub fn grounded_count(&self) -> usize {
+        self.cells.iter().filter(|&&c| self.grounded_at(c)).count()
+    }
+
+    /// SPEC 1 with obstacles: distinct cells with `y >= 0`, none on an
+    /// obstacle, 4-connected through modules, at least one grounded (on flat
+    /// ground: on `y = 0`).
     pub fn is_valid(&self) -> bool {
         !self.cells.is_empty()
             && self.occupied.len() == self.cells.len()
             && self.cells.iter().all(|c| c.1 >= 0)
+            && self.cells.iter().all(|&c| !self.obstacle(c))
+            && self.obstacles.iter().all(|c| c.1 >= 0)
             && connected(&self.occupied)
-            && self.cells.iter().any(|c| c.1 == 0)
+            && self.grounded_count() >= 1
     }
 
     /// Whether module `i` is a cut module: the robot without it is disconnected.
@@ -269,7 +330,7 @@ impl Model {
     }
 
     /// SPEC 3 in full: move rule, the rest stays connected, and afterwards
-    /// some module is on `y = 0`.
+    /// some module is grounded (on flat ground: on `y = 0`).
     pub fn legal(&self, i: usize, k: usize) -> bool {
         if !self.move_rule(i, k) {
             return false;
@@ -282,7 +343,7 @@ impl Model {
         }
         let mut after = rest;
         after.insert(add(p, POSITION[k - 1]));
-        after.iter().any(|c| c.1 == 0)
+        after.iter().any(|&c| self.grounded_at(c))
     }
 
     /// The moves that would execute for module `i` (never NOP).
@@ -319,6 +380,15 @@ impl Model {
             .fold(0, |m, j| m | 1 << j)
     }
 
+    /// Which of the eight cells around module `i` are ground or obstacles
+    /// (bit `k-1`).
+    pub fn solid_ring(&self, i: usize) -> u8 {
+        let p = self.cells[i];
+        (0..8)
+            .filter(|&j| self.solid(add(p, POSITION[j])))
+            .fold(0, |m, j| m | 1 << j)
+    }
+
     pub fn observe(&self, i: usize) -> u8 {
         moore_of(self.cells[i], &|c| self.occ(c))
     }
@@ -327,15 +397,17 @@ impl Model {
         extended_of(self.cells[i], &|c| self.occ(c))
     }
 
-    /// One-hop: a South neighbour that is not on `y = 0` and has no module below.
+    /// One-hop: a South neighbour that is not grounded (on flat ground: not
+    /// on `y = 0`) and has no module below.
     pub fn support_one_hop(&self, i: usize) -> bool {
         let (x, y) = self.cells[i];
         let south = (x, y - 1);
-        self.occ(south) && south.1 != 0 && !self.occ((x, y - 2))
+        self.occ(south) && !self.grounded_at(south) && !self.occ((x, y - 2))
     }
 
     /// Multi-hop: a South neighbour, and the unbroken column of modules below
-    /// the module does not reach `y = 0`.
+    /// the module does not end on the ground or an obstacle (on flat ground:
+    /// does not reach `y = 0`).
     pub fn support_multi_hop(&self, i: usize) -> bool {
         let (x, y) = self.cells[i];
         if !self.occ((x, y - 1)) {
@@ -345,6 +417,6 @@ impl Model {
         while self.occ((x, bottom - 1)) {
             bottom -= 1;
         }
-        bottom != 0
+        !self.grounded_at((x, bottom))
     }
 }

@@ -1,0 +1,117 @@
+//! The `films` view: one test run per condition and test world, drawn as a
+//! film strip with its obstacles and goal, so a reader sees how a gait
+//! crosses a terrain, or where it gets stuck.
+
+use crate::catalogue::{label, Experiment, Subject};
+use crate::report::{best, figure, slug, Loaded};
+use crate::store::StoreError;
+use srmr_control::{builtin, RuleSet, Uniform};
+use srmr_draw::{film_strip_png, film_strip_svg, Recorder, Scenery, Style};
+use srmr_lattice::{stream, Controller, Episode, World};
+use srmr_learn::PolicyController;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// The seed of every film's run: the same start for every condition.
+const FILM_SEED: u64 = 8;
+
+pub(crate) fn films(dir: &Path, e: &Experiment, loaded: &[Loaded]) -> Result<String, StoreError> {
+    let mut out = String::new();
+    for l in loaded {
+        let subject = &l.condition.subject;
+        let (mut actor, from) = match subject {
+            Subject::Learn(_) => {
+                let Some(record) = best(e, l) else {
+                    continue;
+                };
+                let file = record.policy.clone().expect("best has a policy");
+                let from = format!("trial {} (seed {}), its best", record.trial, record.seed);
+                (
+                    Actor::Learned(PolicyController::new(file.policies, false)),
+                    from,
+                )
+            }
+            Subject::Controller { name, .. } => {
+                let actor = builtin(name).map_or(Actor::Random(Uniform), Actor::Rules);
+                (actor, format!("the `{name}` controller"))
+            }
+        };
+        for test in &e.tests {
+            let t = test.for_subject(subject);
+            let world = t.world_for(subject);
+            let strip = actor.run(&world, t.steps);
+            let style = Style {
+                scenery: Scenery::of(&world.start, &world.task),
+                ..Style::default()
+            };
+            let stem = format!("{}-{}-{}", e.id, slug(&label(l.condition)), slug(&t.name));
+            let Some(name) = figure(dir, &stem, film_strip_svg(&strip.frames, &style), |p| {
+                film_strip_png(&strip.frames, &style, p)
+            })?
+            else {
+                continue;
+            };
+            let success = strip
+                .success
+                .map_or(String::new(), |s| format!(", success {s:.2}"));
+            let _ = writeln!(
+                out,
+                "*{} in {}: {from}, one run (seed {FILM_SEED}), reward {:.2}{success}.*\n\n![{}]({name})\n",
+                label(l.condition),
+                t.name,
+                strip.reward,
+                label(l.condition)
+            );
+        }
+    }
+    Ok(out)
+}
+
+/// What a film runs (one at a time: the size difference costs nothing).
+#[allow(clippy::large_enum_variant)]
+enum Actor {
+    Learned(PolicyController),
+    Rules(RuleSet),
+    Random(Uniform),
+}
+
+impl Actor {
+    fn run(&mut self, world: &World, steps: usize) -> Strip {
+        match self {
+            Actor::Learned(p) => {
+                let permute = p.is_distributed();
+                run(p, world, steps, permute)
+            }
+            Actor::Rules(r) => run(r, world, steps, false),
+            Actor::Random(u) => run(u, world, steps, false),
+        }
+    }
+}
+
+/// A drawn run.
+struct Strip {
+    frames: Vec<srmr_draw::Frame>,
+    reward: f64,
+    success: Option<f64>,
+}
+
+/// One run of `steps` steps in `world`, six frames.
+fn run<C: Controller>(controller: &mut C, world: &World, steps: usize, permute: bool) -> Strip {
+    let mut robot = world.start.clone();
+    let mut rng = stream(FILM_SEED, 0);
+    if permute {
+        robot.shuffle_modules(&mut rng);
+    }
+    let start = robot.cells().to_vec();
+    let mut recorder = Recorder::every((steps / 5).max(1));
+    Episode {
+        steps,
+        ..Episode::default()
+    }
+    .run(&mut robot, controller, &mut rng, &mut recorder);
+    Strip {
+        frames: recorder.frames,
+        reward: world.task.rewards(&start, robot.cells()).robot,
+        success: world.task.success(robot.cells()),
+    }
+}

@@ -1,0 +1,115 @@
+//! Worlds and tasks from the command line (`--world`, `--task`, `file =`
+//! in configs), and `srmr world`, which writes a world as a shape file.
+
+use crate::cli::WorldCommandArgs;
+use anyhow::{anyhow, bail, Result};
+use srmr_lab::files::Output;
+use srmr_lattice::{Cell, Shape, Task, TaskSpec, Terrain};
+use std::io::Write;
+use std::path::Path;
+
+/// `--world SPEC`: a generator (`step:height=2`) or a shape file whose `X`
+/// cells are the obstacles and `#` cells the start robot.
+pub fn terrain(spec: &str) -> Result<Terrain> {
+    let name = spec.split(':').next().unwrap_or_default().trim();
+    if spec.contains(':') || Terrain::NAMES.contains(&name) {
+        return Terrain::parse_flag(spec).map_err(|e| anyhow!("--world {spec}: {e}"));
+    }
+    let path = Path::new(spec);
+    if !path.exists() && !spec.ends_with(".shape") {
+        bail!(
+            "--world {spec}: unknown terrain `{spec}` (expected one of {}, or a shape file)",
+            Terrain::NAMES.join(", ")
+        );
+    }
+    Ok(Terrain::of_shape(&Shape::read(path)?.into_robot()))
+}
+
+/// `--task SPEC`.
+pub fn task(spec: &str) -> Result<TaskSpec> {
+    Task::parse_flag(spec, &|file| {
+        shape_cells(Path::new(file)).map_err(|e| format!("{e:#}"))
+    })
+    .map_err(|e| anyhow!("{e}"))
+}
+
+/// The `#` cells of a shape file (obstacles, if any, are ignored): a target shape.
+fn shape_cells(path: &Path) -> Result<Vec<Cell>> {
+    let text = srmr_lattice::InputError::read(path, srmr_lattice::limits::MAX_SHAPE_BYTES)?;
+    // A target needs no ground: read it as a shape standing on its lowest row.
+    let cells = Shape::parse(&text, &path.display().to_string())?
+        .cells()
+        .to_vec();
+    Ok(cells)
+}
+
+/// In a config table, `[world] file = "x.shape"` becomes the file's cells,
+/// and `[task] kind = "shape", file = "y.shape"` the target's; paths are
+/// relative to the config file's directory. Returns whether it changed anything.
+pub fn inline_files(table: &mut toml::Table, base: &Path) -> Result<bool> {
+    let mut changed = false;
+    if let Some(toml::Value::Table(world)) = table.get_mut("world") {
+        if let Some(file) = world.remove("file") {
+            let file = file
+                .as_str()
+                .ok_or_else(|| anyhow!("`world.file` must be a file name"))?;
+            if !world.is_empty() {
+                bail!("`world.file` takes no other keys (the shape file is the whole world)");
+            }
+            let robot = Shape::read(&base.join(file))?.into_robot();
+            *world = toml::Table::try_from(Terrain::of_shape(&robot))?;
+            changed = true;
+        }
+    }
+    if let Some(toml::Value::Table(task)) = table.get_mut("task") {
+        if let Some(file) = task.remove("file") {
+            let file = file
+                .as_str()
+                .ok_or_else(|| anyhow!("`task.file` must be a file name"))?;
+            let cells = shape_cells(&base.join(file))?;
+            let cells: Vec<toml::Value> = cells
+                .iter()
+                .map(|c| toml::Value::Array(vec![c.x.into(), c.y.into()]))
+                .collect();
+            task.insert("cells".into(), toml::Value::Array(cells));
+            changed = true;
+        }
+    }
+    Ok(changed)
+}
+
+/// `srmr world`: the start block among a terrain, as a shape file.
+pub fn run(args: &WorldCommandArgs, out: &mut dyn Write) -> Result<()> {
+    let terrain = terrain(&args.terrain)?;
+    if args.modules == 0 || args.modules > srmr_learn::MAX_WORLD_MODULES {
+        bail!(
+            "--modules must be from 1 to {}, not {}",
+            srmr_learn::MAX_WORLD_MODULES,
+            args.modules
+        );
+    }
+    let output = args.out.as_deref().map(Output::create).transpose()?;
+    let robot = terrain
+        .place(srmr_lattice::block_cells(args.modules))
+        .map_err(|e| anyhow!("--world {}: {e}", args.terrain))?;
+    let text = Shape::render_world(robot.cells(), robot.obstacles());
+    match output {
+        Some(mut file) => {
+            file.write(text.as_bytes())?;
+            file.commit()?;
+            writeln!(
+                out,
+                "wrote {} ({} modules, {} obstacle cells)",
+                file_name(args.out.as_deref()),
+                robot.len(),
+                robot.obstacles().len()
+            )?;
+        }
+        None => write!(out, "{text}")?,
+    }
+    Ok(())
+}
+
+fn file_name(path: Option<&Path>) -> String {
+    path.map(|p| p.display().to_string()).unwrap_or_default()
+}
