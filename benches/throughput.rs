@@ -3,11 +3,12 @@
 //! learning episode against a simulation episode of the same size.
 //! 15 modules, 50-step episodes; and the simulation of 1,000- and
 //! 10,000-module blocks, 10-step episodes (the cost per module-step should
-//! stay flat as robots grow).
+//! stay flat as robots grow); and the 15-module block among obstacles (rough
+//! ground and a step), against the flat world.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use srmr_control::{builtin, RuleSet, Uniform};
-use srmr_lattice::{stream, Controller, Episode, Robot, SimRng};
+use srmr_lattice::{block_cells, stream, Controller, Episode, Robot, SimRng, Terrain};
 use srmr_learn::{initial_policy, Gaps, LearnConfig};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -168,5 +169,90 @@ fn alternating(start: &Robot, episode: &Episode) {
     );
 }
 
-criterion_group!(benches, simulation, learning, large);
+/// The worlds with obstacles of the `obstacles` group: rough ground of
+/// heights 0 to 2 from one free column East of the start block, and a step
+/// 2 high at the same place.
+fn obstacle_worlds() -> [(&'static str, Robot); 2] {
+    let place = |terrain: Terrain| terrain.place(block_cells(MODULES)).unwrap();
+    [
+        (
+            "rough",
+            place(Terrain::Rough {
+                height: 2,
+                at: Some(6),
+                length: 50,
+                seed: 1,
+            }),
+        ),
+        (
+            "step",
+            place(Terrain::Step {
+                height: 2,
+                at: None,
+                length: 50,
+            }),
+        ),
+    ]
+}
+
+/// The 15-module block among obstacles, in the units of the `simulation`
+/// group (20 episodes a sample).
+fn obstacles(c: &mut Criterion) {
+    let worlds = obstacle_worlds();
+    let module_steps = EPISODES * MODULES as u64 * Episode::default().steps as u64;
+    let mut group = c.benchmark_group("obstacles");
+    group.throughput(Throughput::Elements(module_steps));
+    let mut seed = 0;
+    let mut hand = builtin("hand").unwrap();
+    for (name, start) in &worlds {
+        group.bench_function(BenchmarkId::new(format!("random-{name}"), MODULES), |b| {
+            b.iter(|| episodes(&mut Uniform, start, &mut seed))
+        });
+        group.bench_function(BenchmarkId::new(format!("hand-{name}"), MODULES), |b| {
+            b.iter(|| episodes(&mut hand, start, &mut seed))
+        });
+    }
+    group.finish();
+    alternating_worlds(&worlds);
+}
+
+/// The cost of a world with obstacles against the flat world, each
+/// controller, timed alternately episode by episode (same seed, same
+/// machine code) so that drift slows both alike: the median of five blocks
+/// of 2,000 pairs, and their range.
+fn alternating_worlds(worlds: &[(&str, Robot)]) {
+    let flat = Robot::block(MODULES).unwrap();
+    let episode = Episode::default();
+    let mut hand = builtin("hand").unwrap();
+    for (name, start) in worlds {
+        for controller in ["random", "hand"] {
+            let mut run = |start: &Robot, seed: u64| {
+                let t = Instant::now();
+                black_box(match controller {
+                    "random" => simulation_episode(start, &episode, seed),
+                    _ => hand_episode(start, &episode, &mut hand, seed),
+                });
+                t.elapsed()
+            };
+            let mut ratios: Vec<f64> = (0..5u64)
+                .map(|block| {
+                    let (mut on_flat, mut among) = (Duration::ZERO, Duration::ZERO);
+                    for seed in block * 2_000..(block + 1) * 2_000 {
+                        on_flat += run(&flat, seed);
+                        among += run(start, seed);
+                    }
+                    among.as_secs_f64() / on_flat.as_secs_f64()
+                })
+                .collect();
+            ratios.sort_by(f64::total_cmp);
+            println!(
+                "{controller} among obstacles ({name}) over the flat world, alternating \
+                 episode by episode: {:.2}x (median of 5 blocks; {:.2}-{:.2})",
+                ratios[2], ratios[0], ratios[4]
+            );
+        }
+    }
+}
+
+criterion_group!(benches, simulation, learning, large, obstacles);
 criterion_main!(benches);

@@ -43,11 +43,12 @@ fn shape_cells(path: &Path) -> Result<Vec<Cell>> {
     Ok(cells)
 }
 
-/// In a config table, `[world] file = "x.shape"` becomes the file's cells,
-/// and `[task] kind = "shape", file = "y.shape"` the target's; paths are
-/// relative to the config file's directory. Returns whether it changed anything.
-pub fn inline_files(table: &mut toml::Table, base: &Path) -> Result<bool> {
-    let mut changed = false;
+/// In a config table, `[world] file = "x.shape"` becomes the file's cells
+/// (and `modules` its module count, unless given), and `[task] kind =
+/// "shape", file = "y.shape"` the target's; paths are relative to the config
+/// file's directory.
+pub fn inline_files(table: &mut toml::Table, base: &Path) -> Result<()> {
+    let mut modules = None;
     if let Some(toml::Value::Table(world)) = table.get_mut("world") {
         if let Some(file) = world.remove("file") {
             let file = file
@@ -58,8 +59,11 @@ pub fn inline_files(table: &mut toml::Table, base: &Path) -> Result<bool> {
             }
             let robot = Shape::read(&base.join(file))?.into_robot();
             *world = toml::Table::try_from(Terrain::of_shape(&robot))?;
-            changed = true;
+            modules = Some(robot.len() as i64);
         }
+    }
+    if let Some(n) = modules {
+        table.entry("modules").or_insert(toml::Value::Integer(n));
     }
     if let Some(toml::Value::Table(task)) = table.get_mut("task") {
         if let Some(file) = task.remove("file") {
@@ -72,10 +76,9 @@ pub fn inline_files(table: &mut toml::Table, base: &Path) -> Result<bool> {
                 .map(|c| toml::Value::Array(vec![c.x.into(), c.y.into()]))
                 .collect();
             task.insert("cells".into(), toml::Value::Array(cells));
-            changed = true;
         }
     }
-    Ok(changed)
+    Ok(())
 }
 
 /// `srmr world`: the start block among a terrain, as a shape file.

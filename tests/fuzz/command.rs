@@ -145,8 +145,52 @@ fn some_of(flags: Vec<BoxedStrategy<Vec<Arg>>>) -> impl Strategy<Value = Vec<Arg
         })
 }
 
-fn controller_flags() -> Vec<BoxedStrategy<Vec<Arg>>> {
+/// `--world` and `--task`, good and bad.
+fn world_flags() -> Vec<BoxedStrategy<Vec<Arg>>> {
     vec![
+        flag(
+            "--world",
+            text_arg(&[
+                "flat",
+                "step:height=2",
+                "step:height=1,at=0",
+                "stairs:rise=1,run=2,count=3",
+                "wall:height=3,thickness=2",
+                "tunnel:height=2,length=3",
+                "rough:height=2,seed=7",
+                "rough:height=100000,length=100000",
+                "step:height=0",
+                "step:height=x",
+                "step:width=2",
+                "hill",
+                "step:height=-3,at=-200000",
+                "",
+            ]),
+        )
+        .boxed(),
+        flag(
+            "--task",
+            text_arg(&[
+                "locomotion",
+                "locomotion:direction=W",
+                "locomotion:direction=Q",
+                "goal:x=12,y=2",
+                "goal:x=6,y=0",
+                "goal:x=3,y=-1",
+                "goal:x=0,y=0,x2=-5,y2=0",
+                "goal:x=2147483647,y=2147483647,x2=-2147483648",
+                "goal:x=1",
+                "shape:missing.shape",
+                "dance",
+            ]),
+        )
+        .boxed(),
+    ]
+}
+
+fn controller_flags() -> Vec<BoxedStrategy<Vec<Arg>>> {
+    let mut flags = world_flags();
+    flags.extend(vec![
         flag("--controller", text_arg(&["hand", "random", "bogus", ""])).boxed(),
         flag("--rules", input(Kind::Rules)).boxed(),
         flag("--policy", input(Kind::Policy)).boxed(),
@@ -166,7 +210,8 @@ fn controller_flags() -> Vec<BoxedStrategy<Vec<Arg>>> {
             text_arg(&["shuffled", "fixed", "random", "bogus"]),
         )
         .boxed(),
-    ]
+    ]);
+    flags
 }
 
 pub fn command_line() -> impl Strategy<Value = Vec<Arg>> {

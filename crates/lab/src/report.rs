@@ -421,11 +421,12 @@ fn experiment_section(
     // The table of test results, beside the paper's numbers (the second
     // part's: beside the task's success measure).
     let tasks = e.part == Part::Beyond;
-    if tasks {
-        let _ = writeln!(out, "| condition | trials | test | test reward | success | stuck (of 10 runs) | stuck, shape (of 10) | frozen (of 10 runs) |\n|---|---|---|---|---|---|---|---|");
+    let (first, last) = if tasks {
+        (" success |", "")
     } else {
-        let _ = writeln!(out, "| condition | trials | test | test reward | stuck (of 10 runs) | stuck, shape (of 10) | frozen (of 10 runs) | paper |\n|---|---|---|---|---|---|---|---|");
-    }
+        ("", " paper |")
+    };
+    let _ = writeln!(out, "| condition | trials | test | test reward |{first} stuck (of 10 runs) | stuck, shape (of 10) | frozen (of 10 runs) |{last}\n|---|---|---|---|---|---|---|---|");
     for (k, l) in loaded.iter().enumerate() {
         for (ti, test) in e.tests.iter().enumerate() {
             let t = test.for_subject(&l.condition.subject);
@@ -442,30 +443,22 @@ fn experiment_section(
                 (Some(_), None) => "(no number)".into(),
                 _ => String::new(),
             };
-            let paper_cell =
-                if tasks {
-                    let success = l.success(test);
-                    let success = if success.is_empty() {
-                        "–".into()
-                    } else {
-                        summary(&success, seed + 4)
-                    };
-                    // The success column comes before the stuck columns.
-                    let row =
-                        format!(
-                    "| {} | {} | {} (T = {}, {} runs, {}) | {} | {success} | {} | {} | {} |",
-                    label(l.condition), l.records.len(), t.name, t.steps, t.runs, t.order,
-                    summary(&reward, seed), summary(&stuck, seed + 5),
-                    summary(&l.recurrent(test), seed + 6), summary(&l.frozen(test), seed + 7)
-                );
-                    let _ = writeln!(out, "{row}");
-                    continue;
+            // The second part's tables have the task's success measure
+            // where the paper's have the paper's numbers.
+            let (first, last) = if tasks {
+                let success = l.success(test);
+                let cell = if success.is_empty() {
+                    "–".to_string()
                 } else {
-                    paper_cell
+                    summary(&success, seed + 4)
                 };
+                (format!(" {cell} |"), String::new())
+            } else {
+                (String::new(), format!(" {paper_cell} |"))
+            };
             let _ = writeln!(
                 out,
-                "| {} | {} | {} (T = {}, {} runs, {}) | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} (T = {}, {} runs, {}) | {} |{first} {} | {} | {} |{last}",
                 label(l.condition),
                 l.records.len(),
                 t.name,
@@ -476,7 +469,6 @@ fn experiment_section(
                 summary(&stuck, seed + 5),
                 summary(&l.recurrent(test), seed + 6),
                 summary(&l.frozen(test), seed + 7),
-                paper_cell
             );
             if let Some(p) = stuck_reference(l.condition, ti, paper).filter(|_| !stuck.is_empty()) {
                 checks.push(stuck_check(l.condition, &t, &stuck, p));
@@ -484,12 +476,16 @@ fn experiment_section(
         }
     }
     out.push('\n');
-    out += &diagnosis::stuck_resemblance(e, loaded, paper);
+    if !tasks {
+        out += &diagnosis::stuck_resemblance(e, loaded, paper);
+    }
     if !e.compare.is_empty() {
-        let _ = writeln!(
-            out,
-            "| the paper says | ours (per-trial means) | Welch's t-test |\n|---|---|---|"
-        );
+        let claim = if tasks {
+            "the hypothesis | ours (per-trial means; a controller's, per test run)"
+        } else {
+            "the paper says | ours (per-trial means)"
+        };
+        let _ = writeln!(out, "| {claim} | Welch's t-test |\n|---|---|---|");
         for c in &e.compare {
             let find = |label: &str| {
                 loaded

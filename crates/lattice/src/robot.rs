@@ -273,21 +273,22 @@ impl Robot {
         let p = self.cells[module];
         let i = self.grid.index(p);
         let ring = self.grid.ring(i);
-        let geometric = self.geometric(p, i, ring);
+        let geometric = self.geometric(self.solid, p, i, ring);
         if geometric.is_empty() || !RING_LINKS_FACES[ring as usize] && is_cut(i, ring) {
             return ActionSet::EMPTY;
         }
         geometric
             .iter()
-            .filter(|&a| self.keeps_ground(p, i, a))
+            .filter(|&a| self.keeps_ground(self.solid, p, i, a))
             .collect()
     }
 
     /// The moves the slide and convex rules allow the module at `p` (grid
-    /// index `i`, ring `ring`), connectivity and grounding aside.
+    /// index `i`, ring `ring`), connectivity and grounding aside; `solid` is
+    /// `self.solid`.
     #[inline]
-    fn geometric(&self, p: Cell, i: usize, ring: u8) -> ActionSet {
-        if self.solid {
+    fn geometric(&self, solid: bool, p: Cell, i: usize, ring: u8) -> ActionSet {
+        if solid {
             moves_among(ring, self.grid.solid_ring(i))
         } else {
             MOVES[(p.y == 0) as usize][ring as usize]
@@ -364,8 +365,29 @@ impl Robot {
         if action == Action::Nop {
             return None;
         }
+        // One test of `solid` per move: each world's path is compiled with
+        // its own tables and grounding test only.
+        if self.solid {
+            self.move_in::<true>(module, action, i, ring)
+        } else {
+            self.move_in::<false>(module, action, i, ring)
+        }
+    }
+
+    /// [`Robot::try_move_from`] of an action other than NOP, with
+    /// `self.solid` known as `SOLID`.
+    #[inline(always)]
+    fn move_in<const SOLID: bool>(
+        &mut self,
+        module: usize,
+        action: Action,
+        i: usize,
+        ring: u8,
+    ) -> Option<Cell> {
         let p = self.cells[module];
-        if !self.geometric(p, i, ring).contains(action) || !self.keeps_ground(p, i, action) {
+        if !self.geometric(SOLID, p, i, ring).contains(action)
+            || !self.keeps_ground(SOLID, p, i, action)
+        {
             return None;
         }
         if !RING_LINKS_FACES[ring as usize] && !self.links_faces(i, ring) {
@@ -376,7 +398,7 @@ impl Robot {
         let ti = self.grid.index(t);
         self.grid.cells[ti] = MODULE;
         self.cells[module] = t;
-        self.grounded = self.grounded + self.on_ground(t, ti) - self.on_ground(p, i);
+        self.grounded = self.grounded + self.on_ground(SOLID, t, ti) - self.on_ground(SOLID, p, i);
         if !self.grid.has_margin(t) && !self.regrow(module, p, i) {
             return None;
         }
@@ -401,7 +423,8 @@ impl Robot {
                 self.grid.cells[ti] = EMPTY;
                 self.grid.cells[i] = MODULE;
                 self.cells[module] = p;
-                self.grounded = self.grounded + self.on_ground(p, i) - self.on_ground(t, ti);
+                self.grounded = self.grounded + self.on_ground(self.solid, p, i)
+                    - self.on_ground(self.solid, t, ti);
                 self.outgrown = true;
                 false
             }
@@ -442,10 +465,10 @@ impl Robot {
     }
 
     /// Whether a module at `c` (grid index `i`) is grounded, as 0 or 1; on
-    /// flat ground without reading the grid.
+    /// flat ground without reading the grid; `solid` is `self.solid`.
     #[inline]
-    fn on_ground(&self, c: Cell, i: usize) -> usize {
-        if self.solid {
+    fn on_ground(&self, solid: bool, c: Cell, i: usize) -> usize {
+        if solid {
             self.grounded_at(i) as usize
         } else {
             (c.y == 0) as usize
@@ -453,10 +476,10 @@ impl Robot {
     }
 
     /// The last grounded module may not leave the ground or obstacle it
-    /// stands on for a cell that is not grounded.
+    /// stands on for a cell that is not grounded; `solid` is `self.solid`.
     #[inline]
-    fn keeps_ground(&self, p: Cell, i: usize, action: Action) -> bool {
-        if !self.solid {
+    fn keeps_ground(&self, solid: bool, p: Cell, i: usize, action: Action) -> bool {
+        if !solid {
             // Flat ground: grounded is `y = 0`, and a move from it stays
             // there unless it goes up.
             return !(p.y == 0 && action.offset().1 > 0 && self.grounded == 1);

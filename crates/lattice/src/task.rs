@@ -67,6 +67,13 @@ fn bad(key: &str, problem: impl Into<String>) -> WorldError {
     }
 }
 
+/// The farthest a goal or target cell (or offset) may be from 0, in either
+/// coordinate: far beyond any robot's reach in a run, and no sum overflows.
+pub const MAX_COORDINATE: i32 = 10_000_000;
+
+/// Cells of a goal region at most: pictures outline every one.
+pub const MAX_GOAL_CELLS: i64 = 1 << 16;
+
 /// A task, resolved against a start robot and its obstacles.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Task {
@@ -103,6 +110,19 @@ impl TaskSpec {
     /// none on an obstacle or below the ground.
     pub fn resolve(&self, start: &[Cell], obstacles: &[Cell]) -> Result<Task, WorldError> {
         let blocked = |c: &Cell| c.y < 0 || obstacles.binary_search(c).is_ok();
+        let near = |key: &str, v: [i32; 2]| {
+            if v.iter().all(|c| c.unsigned_abs() <= MAX_COORDINATE as u32) {
+                Ok(())
+            } else {
+                Err(bad(
+                    key,
+                    format!(
+                        "[{}, {}]: coordinates are at most {MAX_COORDINATE} from 0",
+                        v[0], v[1]
+                    ),
+                ))
+            }
+        };
         match self {
             TaskSpec::Locomotion { direction } => {
                 let (x, y) = match direction {
@@ -136,11 +156,17 @@ impl TaskSpec {
             }
             TaskSpec::Goal { min, max } => {
                 let max = max.unwrap_or(*min);
+                near("min", *min)?;
+                near("max", max)?;
                 if max[0] < min[0] || max[1] < min[1] {
                     return Err(bad("max", "must be North-East of `min` (or equal)"));
                 }
-                if (max[0] - min[0]) as i64 * (max[1] - min[1]) as i64 > 1 << 24 {
-                    return Err(bad("max", "the region is larger than 2^24 cells"));
+                let side = |k: usize| i64::from(max[k]) - i64::from(min[k]) + 1;
+                if side(0) * side(1) > MAX_GOAL_CELLS {
+                    return Err(bad(
+                        "max",
+                        format!("the region has more than {MAX_GOAL_CELLS} cells"),
+                    ));
                 }
                 let free = (min[0]..=max[0])
                     .flat_map(|x| (min[1]..=max[1]).map(move |y| Cell::new(x, y)))
@@ -170,6 +196,9 @@ impl TaskSpec {
                             start.len()
                         ),
                     ));
+                }
+                for &c in cells.iter().chain([offset]) {
+                    near("cells", c)?;
                 }
                 let shift = if *relative {
                     let west = |xs: &mut dyn Iterator<Item = i32>| xs.min().unwrap_or(0);

@@ -64,6 +64,10 @@ pub struct DistilledRule {
     pub support: Option<bool>,
     /// The far bits of an extended observation (bit 0 2N, 1 2E, 2 2S, 3 2W).
     pub far: Option<u8>,
+    /// The solid bits of a `moore-blocked` observation: bit `k - 1` set
+    /// when position `k` is ground or an obstacle.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub blocked: Option<u8>,
     /// Turns on which a module met this observation.
     pub count: u64,
     /// `count` over all turns.
@@ -205,12 +209,14 @@ pub fn distill_with(
             moore,
             support: policy.space.support.map(|_| policy.space.support_bit(o)),
             far: policy.space.extended.then(|| policy.space.far_bits(o)),
+            blocked: policy.space.blocked.then(|| policy.space.blocked_bits(o)),
             count: total[o],
             fraction: share(total[o]),
             policy: k,
             action,
             probability: probabilities[action.index()],
-            always_fails: action != Action::Nop && !geometric_moves(moore, moore).contains(action),
+            always_fails: action != Action::Nop
+                && !geometric_moves(moore, moore | policy.space.blocked_bits(o)).contains(action),
             probabilities,
             duplicate_of,
         });
@@ -297,6 +303,18 @@ impl DistilledRule {
             Some(true) => parts.push("support bit set".to_string()),
             Some(false) if clear_support => parts.push("support bit clear".to_string()),
             _ => {}
+        }
+        if let Some(solid) = self.blocked {
+            let names: Vec<&str> = Action::MOVES
+                .iter()
+                .filter(|a| solid >> (a.index() - 1) & 1 == 1)
+                .map(|a| a.name())
+                .collect();
+            parts.push(if names.is_empty() {
+                "solid: none".to_string()
+            } else {
+                format!("solid: {}", names.join(" "))
+            });
         }
         if let Some(far) = self.far {
             let cells: Vec<String> = (0..4)
