@@ -55,12 +55,11 @@ impl RunConfig {
             (None, t) => t,
         };
         let block = match (terrain.start(), args.modules) {
-            (Some(cells), None) => cells,
             (Some(cells), Some(n)) if n != cells.len() => bail!(
                 "--modules {n}: the world's start robot has {} modules",
                 cells.len()
             ),
-            (Some(cells), Some(_)) => cells,
+            (Some(cells), _) => cells,
             (None, Some(n)) => Robot::block(n)
                 .map_err(|e| anyhow!("--modules {n}: {e}"))?
                 .cells()

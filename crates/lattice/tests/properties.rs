@@ -2,8 +2,10 @@
 //! valid robots and random actions, plus exhaustive checks of the public
 //! per-neighbourhood functions over all their inputs.
 
+mod agree;
 mod reference;
 
+use agree::same_module;
 use proptest::collection::vec;
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
@@ -12,7 +14,7 @@ use rand::{RngExt, SeedableRng};
 use reference::{add, cell, xy, Model, Xy, FACES, POSITION};
 use srmr_lattice::{
     forced_corners, geometric_moves, prescreen, Action, ActionSet, Cell, ExtendedObservation,
-    Observation, Robot, SimRng, Support,
+    Observation, Robot, SimRng,
 };
 use std::cmp::Reverse;
 use std::collections::HashSet;
@@ -54,65 +56,7 @@ fn arb_robot(max: usize) -> impl Strategy<Value = Vec<Cell>> {
 
 /// The robot as text (top row first, `o` marks `module`), for failure messages.
 fn draw(cells: &[Cell], module: usize) -> String {
-    let min_x = cells.iter().map(|c| c.x).min().unwrap();
-    let max_x = cells.iter().map(|c| c.x).max().unwrap();
-    let max_y = cells.iter().map(|c| c.y).max().unwrap();
-    let mut out = format!("x from {min_x}, module {module} at {}:\n", cells[module]);
-    for y in (0..=max_y).rev() {
-        for x in min_x..=max_x {
-            let c = Cell::new(x, y);
-            out.push(match cells.iter().position(|&m| m == c) {
-                Some(i) if i == module => 'o',
-                Some(_) => '#',
-                None => '.',
-            });
-        }
-        out.push('\n');
-    }
-    out
-}
-
-/// Everything SPEC 3–5 say about module `i`, simulator against reference.
-fn same_module(robot: &Robot, model: &Model, i: usize) -> Result<(), TestCaseError> {
-    let why = || draw(robot.cells(), i);
-    prop_assert_eq!(robot.neighbourhood(i).0, model.ring(i), "ring\n{}", why());
-    prop_assert_eq!(
-        robot.executable(i),
-        model.executable(i),
-        "executable\n{}",
-        why()
-    );
-    prop_assert_eq!(
-        robot.observe(i).bits(),
-        model.observe(i),
-        "observe\n{}",
-        why()
-    );
-    prop_assert_eq!(
-        robot.observe_extended(i).bits(),
-        model.observe_extended(i),
-        "extended\n{}",
-        why()
-    );
-    prop_assert_eq!(
-        robot.support_bit(i, Support::OneHop),
-        model.support_one_hop(i),
-        "one-hop\n{}",
-        why()
-    );
-    prop_assert_eq!(
-        robot.support_bit(i, Support::MultiHop),
-        model.support_multi_hop(i),
-        "multi-hop\n{}",
-        why()
-    );
-    prop_assert_eq!(
-        robot.observe(i).prescreened(),
-        reference::prescreen(model.observe(i)),
-        "prescreened\n{}",
-        why()
-    );
-    Ok(())
+    agree::draw(cells, &[], module)
 }
 
 /// The whole state: same cells, and every module agrees.
@@ -224,29 +168,11 @@ fn walk(
 ) -> Result<i32, TestCaseError> {
     let mut robot = Robot::new(cells).unwrap();
     let mut model = Model::of(&robot);
-    let n = robot.len();
     let front = |r: &Robot| r.cells().iter().map(|c| c.x * dir).max().unwrap();
     let start = front(&robot);
     let mut furthest = 0;
     for (step, &(m, kind, k)) in tries.iter().enumerate() {
-        let mut i = m % n;
-        let mut a = Action::ALL[k % 9];
-        if kind < bias {
-            let onward = |r: &Robot, j: usize| {
-                let s: Vec<Action> = r
-                    .executable(j)
-                    .iter()
-                    .filter(|a| a.offset().0 == dir)
-                    .collect();
-                (!s.is_empty()).then(|| s[k % s.len()])
-            };
-            if let Some((j, b)) = (0..n)
-                .map(|d| (m + d) % n)
-                .find_map(|j| onward(&robot, j).map(|b| (j, b)))
-            {
-                (i, a) = (j, b);
-            }
-        }
+        let (i, a) = agree::pick(&robot, m, k, kind < bias, dir);
         let before = robot.cells().to_vec();
         prop_assert_eq!(
             robot.executable(i),

@@ -8,8 +8,10 @@
 //! grounded on the ground or an obstacle, and a move executes only if the
 //! rest stays 4-connected and some module is grounded afterwards.
 
+mod agree;
 mod reference;
 
+use agree::{draw, same_module};
 use proptest::collection::vec;
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
@@ -168,93 +170,7 @@ fn arb_world(max: usize, features: usize, near: bool) -> impl Strategy<Value = W
         })
 }
 
-/// The world as text (top row first, `o` marks `module`, `X` obstacles),
-/// for failure messages.
-fn draw(cells: &[Cell], obstacles: &[Cell], module: usize) -> String {
-    let min_x = cells.iter().map(|c| c.x).min().unwrap() - 2;
-    let max_x = cells.iter().map(|c| c.x).max().unwrap() + 2;
-    let max_y = cells.iter().map(|c| c.y).max().unwrap() + 2;
-    let mut out = format!(
-        "x from {min_x}, module {module} at {} (cells {cells:?}, obstacles {obstacles:?}):\n",
-        cells[module]
-    );
-    for y in (0..=max_y).rev() {
-        for x in min_x..=max_x {
-            let c = Cell::new(x, y);
-            out.push(match cells.iter().position(|&m| m == c) {
-                Some(i) if i == module => 'o',
-                Some(_) => '#',
-                None if obstacles.contains(&c) => 'X',
-                None => '.',
-            });
-        }
-        out.push('\n');
-    }
-    out
-}
-
 // ---- Comparisons. ----
-
-/// Everything the rules say about module `i`, simulator against reference.
-fn same_module(robot: &Robot, model: &Model, i: usize) -> Result<(), TestCaseError> {
-    let why = || draw(robot.cells(), robot.obstacles(), i);
-    prop_assert_eq!(robot.neighbourhood(i).0, model.ring(i), "ring\n{}", why());
-    prop_assert_eq!(
-        robot.blocked_around(i).0,
-        model.solid_ring(i),
-        "blocked_around\n{}",
-        why()
-    );
-    prop_assert_eq!(
-        Turn::new(robot, i, 0).blocked(),
-        model.solid_ring(i),
-        "Turn::blocked\n{}",
-        why()
-    );
-    prop_assert_eq!(
-        robot.is_grounded(i),
-        model.grounded_at(model.cells()[i]),
-        "grounded\n{}",
-        why()
-    );
-    prop_assert_eq!(
-        robot.executable(i),
-        model.executable(i),
-        "executable\n{}",
-        why()
-    );
-    prop_assert_eq!(
-        robot.observe(i).bits(),
-        model.observe(i),
-        "observe\n{}",
-        why()
-    );
-    prop_assert_eq!(
-        robot.observe_extended(i).bits(),
-        model.observe_extended(i),
-        "extended\n{}",
-        why()
-    );
-    prop_assert_eq!(
-        robot.support_bit(i, Support::OneHop),
-        model.support_one_hop(i),
-        "one-hop\n{}",
-        why()
-    );
-    prop_assert_eq!(
-        robot.support_bit(i, Support::MultiHop),
-        model.support_multi_hop(i),
-        "multi-hop\n{}",
-        why()
-    );
-    prop_assert_eq!(
-        robot.observe(i).prescreened(),
-        reference::prescreen(model.observe(i)),
-        "prescreened\n{}",
-        why()
-    );
-    Ok(())
-}
 
 /// The robot is valid, on no obstacle, and every module's executable moves,
 /// one at a time and all at once, are the reference's.
@@ -675,30 +591,12 @@ fn walk(
 ) -> Result<(i32, usize), TestCaseError> {
     let mut model = Model::of(&robot);
     let mut robot = robot;
-    let n = robot.len();
     let front = |r: &Robot| r.cells().iter().map(|c| c.x * dir).max().unwrap();
     let start = front(&robot);
     let mut furthest = 0;
     let mut obstructed = 0;
     for (step, &(m, kind, k)) in tries.iter().enumerate() {
-        let mut i = m % n;
-        let mut a = Action::ALL[k % 9];
-        if kind < bias {
-            let onward = |r: &Robot, j: usize| {
-                let s: Vec<Action> = r
-                    .executable(j)
-                    .iter()
-                    .filter(|a| a.offset().0 == dir)
-                    .collect();
-                (!s.is_empty()).then(|| s[k % s.len()])
-            };
-            if let Some((j, b)) = (0..n)
-                .map(|d| (m + d) % n)
-                .find_map(|j| onward(&robot, j).map(|b| (j, b)))
-            {
-                (i, a) = (j, b);
-            }
-        }
+        let (i, a) = agree::pick(&robot, m, k, kind < bias, dir);
         let before = robot.cells().to_vec();
         let obstacles = robot.obstacles().to_vec();
         let why = || draw(&before, &obstacles, i);

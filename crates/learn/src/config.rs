@@ -436,6 +436,9 @@ impl LearnConfig {
         if self.observation == ObservationKind::MooreBlocked && self.mode == Mode::Distributed {
             return Err(bad("observation", "moore-blocked policies are centralized: a table of 589,824 parameters per module would pass the policy file's size limit"));
         }
+        if self.observation == ObservationKind::MooreBlocked && self.learner == Learner::Llgaps {
+            return Err(bad("observation", "LLGAPS's features are masks over the Moore bits: moore-blocked is for tabular learners (gaps, q-learning, sarsa)"));
+        }
         if self.is_flat() {
             return Ok(()); // the start block, checked with `modules`
         }
