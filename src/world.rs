@@ -4,7 +4,7 @@
 use crate::cli::WorldCommandArgs;
 use anyhow::{anyhow, bail, Result};
 use srmr_lab::files::Output;
-use srmr_lattice::{Cell, Shape, Task, TaskSpec, Terrain};
+use srmr_lattice::{Cell, Shape, TaskSpec, Terrain};
 use std::io::Write;
 use std::path::Path;
 
@@ -27,20 +27,16 @@ pub fn terrain(spec: &str) -> Result<Terrain> {
 
 /// `--task SPEC`.
 pub fn task(spec: &str) -> Result<TaskSpec> {
-    Task::parse_flag(spec, &|file| {
+    TaskSpec::parse_flag(spec, &|file| {
         shape_cells(Path::new(file)).map_err(|e| format!("{e:#}"))
     })
     .map_err(|e| anyhow!("{e}"))
 }
 
-/// The `#` cells of a shape file (obstacles, if any, are ignored): a target shape.
+/// The `#` cells of a shape file (its obstacles, if any, are ignored): a
+/// target shape. Read as any shape file, so it must be a valid robot.
 fn shape_cells(path: &Path) -> Result<Vec<Cell>> {
-    let text = srmr_lattice::InputError::read(path, srmr_lattice::limits::MAX_SHAPE_BYTES)?;
-    // A target needs no ground: read it as a shape standing on its lowest row.
-    let cells = Shape::parse(&text, &path.display().to_string())?
-        .cells()
-        .to_vec();
-    Ok(cells)
+    Ok(Shape::read(path)?.cells().to_vec())
 }
 
 /// In a config table, `[world] file = "x.shape"` becomes the file's cells

@@ -36,6 +36,14 @@ fn refused<S: AsRef<str> + std::fmt::Debug>(args: &[S], what: &[&str]) {
     assert!(!ran.err.contains("panicked"), "{args:?}: {}", ran.err);
 }
 
+/// What `train --check ARGS --out OUT` prints: the resolved config.
+fn check(args: &[&str], out: &str) -> String {
+    let mut all = vec!["train", "--check"];
+    all.extend_from_slice(args);
+    all.extend(["--out", out]);
+    ok(&all).out
+}
+
 fn json_of(ran: &Ran) -> Value {
     serde_json::from_str(&ran.out).expect("valid JSON")
 }
@@ -635,15 +643,7 @@ fn configs_take_worlds_and_tasks_from_files_beside_them() {
         &["task.cells", "target cell (4, 0) is inside an obstacle"],
     );
     file(&sub, "step.shape", "###...XX\n###...XX\n");
-    let printed = ok(&[
-        "train",
-        "--check",
-        "--config",
-        &path(&config),
-        "--out",
-        &out,
-    ])
-    .out;
+    let printed = check(&["--config", &path(&config)], &out);
     assert!(
         printed.contains("[world]\nterrain = \"cells\"\n"),
         "{printed}"
@@ -671,35 +671,20 @@ fn configs_take_worlds_and_tasks_from_files_beside_them() {
 fn check_prints_the_world_only_when_there_is_one() {
     let dir = tempfile::tempdir().unwrap();
     let out = path(&dir.path().join("p.json"));
-    let step = ok(&[
-        "train",
-        "--check",
-        "--world",
-        "step:height=2",
-        "--out",
-        &out,
-    ])
-    .out;
+    let step = check(&["--world", "step:height=2"], &out);
     assert!(
         step.contains("\n[world]\nterrain = \"step\"\nheight = 2\nlength = 50\n"),
         "{step}"
     );
-    let goal = ok(&[
-        "train",
-        "--check",
-        "--world",
-        "step:height=2",
-        "--task",
-        "goal:x=12,y=2",
-        "--out",
+    let goal = check(
+        &["--world", "step:height=2", "--task", "goal:x=12,y=2"],
         &out,
-    ])
-    .out;
+    );
     assert!(
         goal.contains("\n[task]\nkind = \"goal\"\nmin = [12, 2]\n"),
         "{goal}"
     );
-    let flat = ok(&["train", "--check", "--out", &out]).out;
+    let flat = check(&[], &out);
     assert!(
         !flat.contains("world") && !flat.contains("[task]"),
         "{flat}"
@@ -707,15 +692,7 @@ fn check_prints_the_world_only_when_there_is_one() {
     // What --check prints reads back to the same bytes.
     for printed in [&step, &goal, &flat] {
         let config = file(dir.path(), "printed.toml", printed);
-        let again = ok(&[
-            "train",
-            "--check",
-            "--config",
-            &path(&config),
-            "--out",
-            &out,
-        ])
-        .out;
+        let again = check(&["--config", &path(&config)], &out);
         assert_eq!(&again, printed);
     }
     assert!(!dir.path().join("p.json").exists());

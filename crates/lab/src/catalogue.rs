@@ -211,14 +211,9 @@ impl Test {
     pub fn world_for(&self, subject: &Subject) -> World {
         match &self.world {
             None => subject.world(),
-            Some(terrain) => {
-                let (modules, task) = match subject {
-                    Subject::Learn(c) => (c.modules, &c.task),
-                    Subject::Controller { modules, task, .. } => (*modules, task),
-                };
-                World::new(terrain, task, srmr_lattice::block_cells(modules))
-                    .expect("checked with the catalogue")
-            }
+            Some(terrain) => subject
+                .world_in(terrain)
+                .expect("checked with the catalogue"),
         }
     }
 }
@@ -280,14 +275,19 @@ impl Subject {
     pub fn world(&self) -> World {
         match self {
             Subject::Learn(config) => config.world(),
-            Subject::Controller {
-                modules,
-                world,
-                task,
-                ..
-            } => World::new(world, task, srmr_lattice::block_cells(*modules))
-                .expect("checked with the catalogue"),
+            Subject::Controller { world, .. } => {
+                self.world_in(world).expect("checked with the catalogue")
+            }
         }
+    }
+
+    /// The subject's start block and task among `terrain`.
+    pub fn world_in(&self, terrain: &Terrain) -> Result<World, srmr_lattice::KeyError> {
+        let (modules, task) = match self {
+            Subject::Learn(c) => (c.modules, &c.task),
+            Subject::Controller { modules, task, .. } => (*modules, task),
+        };
+        World::new(terrain, task, srmr_lattice::block_cells(modules))
     }
 }
 
@@ -538,11 +538,7 @@ impl Experiment {
         for t in &experiment.tests {
             for c in &experiment.conditions {
                 let Some(terrain) = &t.world else { continue };
-                let (modules, task) = match &c.subject {
-                    Subject::Learn(config) => (config.modules, &config.task),
-                    Subject::Controller { modules, task, .. } => (*modules, task),
-                };
-                World::new(terrain, task, srmr_lattice::block_cells(modules)).map_err(|e| {
+                c.subject.world_in(terrain).map_err(|e| {
                     at(
                         "[[tests]]",
                         format!("test `{}`, condition `{}`: {e}", t.name, c.name),

@@ -12,7 +12,8 @@ use srmr_learn::PolicyController;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// The seed of every film's run: the same start for every condition.
+/// The seed of every film's run (figure 8's too): the same start for
+/// every condition.
 const FILM_SEED: u64 = 8;
 
 pub(crate) fn films(dir: &Path, e: &Experiment, loaded: &[Loaded]) -> Result<String, StoreError> {
@@ -80,23 +81,30 @@ impl Actor {
         match self {
             Actor::Learned(p) => {
                 let permute = p.is_distributed();
-                run(p, world, steps, permute)
+                film(p, world, steps, permute)
             }
-            Actor::Rules(r) => run(r, world, steps, false),
-            Actor::Random(u) => run(u, world, steps, false),
+            Actor::Rules(r) => film(r, world, steps, false),
+            Actor::Random(u) => film(u, world, steps, false),
         }
     }
 }
 
 /// A drawn run.
-struct Strip {
-    frames: Vec<srmr_draw::Frame>,
-    reward: f64,
-    success: Option<f64>,
+pub(crate) struct Strip {
+    pub frames: Vec<srmr_draw::Frame>,
+    pub reward: f64,
+    pub success: Option<f64>,
 }
 
-/// One run of `steps` steps in `world`, six frames.
-fn run<C: Controller>(controller: &mut C, world: &World, steps: usize, permute: bool) -> Strip {
+/// One run of `steps` steps in `world` from the film seed, six frames;
+/// with `permute`, modules are first shuffled over the start cells
+/// (distributed policies).
+pub(crate) fn film<C: Controller>(
+    controller: &mut C,
+    world: &World,
+    steps: usize,
+    permute: bool,
+) -> Strip {
     let mut robot = world.start.clone();
     let mut rng = stream(FILM_SEED, 0);
     if permute {

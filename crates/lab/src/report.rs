@@ -6,6 +6,7 @@ use crate::catalogue::{
 };
 use crate::diagnosis;
 use crate::files::Output;
+use crate::films::film;
 use crate::paper::{PaperResults, Reported};
 use crate::store::{trial_path, write_atomic, StoreError, TrialProblem, TrialRecord};
 use crate::sweep::{load as load_trial, Job, Skipped, CURVE_BLOCK};
@@ -14,7 +15,7 @@ use srmr_draw::{
     film_strip_png, film_strip_svg, learning_curves_png, learning_curves_svg, rules_png, rules_svg,
     CurveFigure, DrawError, Frame, Recorder, RulePicture, Series, Style,
 };
-use srmr_lattice::{stream, Episode, Robot};
+use srmr_lattice::{stream, Episode};
 use srmr_learn::{
     bootstrap_ci, distill, is_stuck, mean, mean_sd, sd, smoothed_mean_curve, standard_error,
     welch_t_test, Distilled, PolicyController, TestProtocol,
@@ -175,7 +176,7 @@ pub fn write(
         missing_total += missing;
         note_skipped(&loaded);
         let (section, checks) = experiment_section(dir, e, &e.conditions, &loaded, paper, "")?;
-        let (stated, why) = verdict(&checks, missing);
+        let (stated, why) = verdict(&checks, missing, Part::Paper);
         let passed = checks.iter().filter(|c| c.pass).count();
         let mut short = if checks.is_empty() {
             "no number to check".to_string()
@@ -204,7 +205,7 @@ pub fn write(
             note_skipped(&loaded_tuned);
             let (section, checks) =
                 experiment_section(dir, e, &e.tuned, &loaded_tuned, paper, "-tuned")?;
-            let (v, why) = verdict(&checks, missing + missing_tuned);
+            let (v, why) = verdict(&checks, missing + missing_tuned, Part::Paper);
             let passed = checks.iter().filter(|c| c.pass).count();
             if !checks.is_empty() {
                 short += &format!("; tuned: {passed} of {}", checks.len());
@@ -284,16 +285,7 @@ fn beyond_section(
 ) -> Result<String, StoreError> {
     let missing: usize = loaded.iter().map(|l| l.missing.len()).sum();
     let (section, checks) = experiment_section(dir, e, &e.conditions, loaded, paper, "")?;
-    let (v, mut why) = verdict(&checks, missing);
-    why = why
-        .replace("agree with the paper", "hold")
-        .replace("checks agree", "hold");
-    let v = match v {
-        "reproduced" => "hypotheses hold",
-        "not reproduced" => "hypotheses fail",
-        "partly" => "some hold",
-        other => other,
-    };
+    let (v, why) = verdict(&checks, missing, Part::Beyond);
     let passed = checks.iter().filter(|c| c.pass).count();
     let _ = writeln!(
         headline,
@@ -592,34 +584,45 @@ pub(crate) fn stuck_check(c: &Condition, t: &Test, ours: &[f64], p: Reported) ->
     }
 }
 
-fn verdict(checks: &[Check], missing: usize) -> (&'static str, String) {
+/// The verdict on an experiment's checks and why: against the paper's
+/// numbers and claims, or (the second part) against its own hypotheses.
+fn verdict(checks: &[Check], missing: usize, part: Part) -> (&'static str, String) {
     let passed = checks.iter().filter(|c| c.pass).count();
+    let paper = part == Part::Paper;
     let mut why = if checks.is_empty() {
-        "the paper gives no number or claim to check here; see the figure".to_string()
+        if paper {
+            "the paper gives no number or claim to check here; see the figure".to_string()
+        } else {
+            "no hypothesis to check here; see the figures".to_string()
+        }
     } else {
         let failed: Vec<&str> = checks
             .iter()
             .filter(|c| !c.pass)
             .map(|c| c.what.as_str())
             .collect();
-        if failed.is_empty() {
-            format!("all {} checks agree with the paper", checks.len())
-        } else {
-            format!(
-                "{passed} of {} checks agree; differs: {}",
+        let agree = if paper { "agree" } else { "hold" };
+        match (failed.is_empty(), paper) {
+            (true, true) => format!("all {} checks agree with the paper", checks.len()),
+            (true, false) => format!("all {} hypotheses hold", checks.len()),
+            _ => format!(
+                "{passed} of {} checks {agree}; differs: {}",
                 checks.len(),
                 failed.join("; ")
-            )
+            ),
         }
     };
     if missing > 0 {
         why += &format!(" ({missing} trials missing)");
     }
-    let v = match (checks.len(), passed) {
-        (0, _) => "shown",
-        (n, p) if p == n => "reproduced",
-        (_, 0) => "not reproduced",
-        _ => "partly",
+    let v = match (checks.len(), passed, paper) {
+        (0, _, _) => "shown",
+        (n, p, true) if p == n => "reproduced",
+        (_, 0, true) => "not reproduced",
+        (_, _, true) => "partly",
+        (n, p, false) if p == n => "hypotheses hold",
+        (_, 0, false) => "hypotheses fail",
+        (_, _, false) => "some hold",
     };
     (v, why)
 }
@@ -752,28 +755,6 @@ pub fn rule_pictures(distilled: &Distilled) -> Vec<RulePicture> {
         .collect()
 }
 
-/// Frames of one run of a controller, every `every` steps.
-fn film<C: srmr_lattice::Controller>(
-    controller: &mut C,
-    start: &Robot,
-    steps: usize,
-    seed: u64,
-    permute: bool,
-) -> Vec<Frame> {
-    let mut robot = start.clone();
-    let mut rng = stream(seed, 0);
-    if permute {
-        robot.shuffle_modules(&mut rng);
-    }
-    let mut recorder = Recorder::every((steps / 5).max(1));
-    Episode {
-        steps,
-        ..Episode::default()
-    }
-    .run(&mut robot, controller, &mut rng, &mut recorder);
-    recorder.frames
-}
-
 fn hand_vs_learned(
     dir: &Path,
     e: &Experiment,
@@ -858,10 +839,11 @@ fn hand_vs_learned(
     // Figure 8: both robots, the same frames.
     let file = record.policy.as_ref().expect("best has a policy");
     let mut policy = PolicyController::new(file.policies.clone(), false);
-    let start = file.config.world().start;
-    let learned_frames = film(&mut policy, &start, test.steps, 8, file.policies.len() > 1);
+    let world = file.config.world();
+    let permute = file.policies.len() > 1;
+    let learned_frames = film(&mut policy, &world, test.steps, permute).frames;
     let mut hand_rules = srmr_control::builtin("hand").expect("shipped");
-    let hand_frames = film(&mut hand_rules, &start, test.steps, 8, false);
+    let hand_frames = film(&mut hand_rules, &world, test.steps, false).frames;
     for (name, frames, what) in [
         ("fig8a", &learned_frames, "best GAPS policy"),
         ("fig8b", &hand_frames, "hand-designed gait"),

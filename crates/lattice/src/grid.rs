@@ -156,6 +156,8 @@ impl Grid {
 
     /// The ground and obstacle cells among the eight around index `i`, in
     /// the bit order of [`Grid::ring`].
+    /// Written out as `ring` is: one helper taking the bit to read
+    /// measured 3–5% more instructions an episode (callgrind).
     #[inline]
     pub(crate) fn solid_ring(&self, i: usize) -> u8 {
         let w = self.width as usize;

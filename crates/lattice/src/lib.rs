@@ -37,6 +37,7 @@
 
 mod action;
 mod episode;
+mod flag;
 mod grid;
 mod input;
 pub mod limits;
@@ -55,7 +56,7 @@ pub use observe::{ExtendedObservation, Observation, Support};
 pub use robot::{block_cells, InvalidRobot, Robot};
 pub use shape::{Shape, ShapeError};
 pub use task::{Direction, Rewards, Task, TaskSpec};
-pub use world::{Terrain, World, WorldError, MAX_EXTENT};
+pub use world::{KeyError, Terrain, World, MAX_EXTENT};
 
 /// The portable, seedable generator behind every random choice in srmr.
 pub type SimRng = rand_xoshiro::Xoshiro256PlusPlus;

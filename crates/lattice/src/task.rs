@@ -2,7 +2,8 @@
 //! each module's reward and the robot's over a run, and a success measure.
 
 use crate::action::Cell;
-use crate::world::WorldError;
+use crate::flag::Flag;
+use crate::world::KeyError;
 use serde::{Deserialize, Serialize};
 
 /// A task as configs write it: `[task]`, or `--task` on the command line.
@@ -60,8 +61,8 @@ impl Default for Direction {
     }
 }
 
-fn bad(key: &str, problem: impl Into<String>) -> WorldError {
-    WorldError {
+fn bad(key: &str, problem: impl Into<String>) -> KeyError {
+    KeyError {
         key: format!("task.{key}"),
         problem: problem.into(),
     }
@@ -101,6 +102,83 @@ pub struct Rewards {
 }
 
 impl TaskSpec {
+    /// Parses the command-line form: `east`/`locomotion[:direction=W]`,
+    /// `goal:x=12,y=3[,x2=..,y2=..]`, or `shape:FILE[,absolute][,dx=..,dy=..]`
+    /// (the shape file's `#` cells are the target).
+    pub fn parse_flag(
+        text: &str,
+        read_shape: &dyn Fn(&str) -> Result<Vec<Cell>, String>,
+    ) -> Result<TaskSpec, String> {
+        let Flag { name, pairs, words } = Flag::parse(text);
+        let int = |k: &str| -> Result<Option<i32>, String> {
+            pairs
+                .get(k)
+                .map(|v| {
+                    v.parse::<i32>()
+                        .map_err(|_| format!("--task {name}: `{k}={v}` is not a whole number"))
+                })
+                .transpose()
+        };
+        let known = |allowed: &[&str], words_ok: usize| -> Result<(), String> {
+            if let Some(k) = pairs.keys().find(|k| !allowed.contains(k)) {
+                return Err(format!(
+                    "--task {name}: unknown parameter `{k}` (expected {})",
+                    allowed.join(", ")
+                ));
+            }
+            if words.len() > words_ok {
+                return Err(format!("--task {name}: unexpected `{}`", words[words_ok]));
+            }
+            Ok(())
+        };
+        match name {
+            "east" | "locomotion" => {
+                known(&["direction"], 0)?;
+                let direction = match pairs.get("direction") {
+                    None => Direction::default(),
+                    Some(d) => Direction::Named(d.to_string()),
+                };
+                Ok(TaskSpec::Locomotion { direction })
+            }
+            "goal" => {
+                known(&["x", "y", "x2", "y2"], 0)?;
+                let (Some(x), Some(y)) = (int("x")?, int("y")?) else {
+                    return Err("--task goal needs x= and y= (the goal cell)".into());
+                };
+                let max = match (int("x2")?, int("y2")?) {
+                    (None, None) => None,
+                    (x2, y2) => Some([x2.unwrap_or(x), y2.unwrap_or(y)]),
+                };
+                Ok(TaskSpec::Goal { min: [x, y], max })
+            }
+            "shape" => {
+                known(&["dx", "dy"], 2)?;
+                let Some(file) = words.first() else {
+                    return Err("--task shape needs a shape file: `shape:FILE`".into());
+                };
+                let relative = match words.get(1).copied() {
+                    None => true,
+                    Some("absolute") => false,
+                    Some(other) => {
+                        return Err(format!(
+                            "--task shape: unexpected `{other}` (expected `absolute`)"
+                        ))
+                    }
+                };
+                let cells = read_shape(file)?.iter().map(|c| [c.x, c.y]).collect();
+                let offset = [int("dx")?.unwrap_or(0), int("dy")?.unwrap_or(0)];
+                Ok(TaskSpec::Shape {
+                    cells,
+                    relative,
+                    offset,
+                })
+            }
+            other => Err(format!(
+                "unknown task `{other}` (expected locomotion, goal or shape)"
+            )),
+        }
+    }
+
     pub fn is_default(&self) -> bool {
         *self == TaskSpec::default()
     }
@@ -108,7 +186,7 @@ impl TaskSpec {
     /// The task for a robot starting on `start` among `obstacles`, checked:
     /// a goal must have a free cell, a target shape one cell per module,
     /// none on an obstacle or below the ground.
-    pub fn resolve(&self, start: &[Cell], obstacles: &[Cell]) -> Result<Task, WorldError> {
+    pub fn resolve(&self, start: &[Cell], obstacles: &[Cell]) -> Result<Task, KeyError> {
         let blocked = |c: &Cell| c.y < 0 || obstacles.binary_search(c).is_ok();
         let near = |key: &str, v: [i32; 2]| {
             if v.iter().all(|c| c.unsigned_abs() <= MAX_COORDINATE as u32) {
@@ -344,94 +422,6 @@ impl Task {
             Task::Shape { target } => target.clone(),
         }
     }
-
-    /// Parses the command-line form: `east`/`locomotion[:direction=W]`,
-    /// `goal:x=12,y=3[,x2=..,y2=..]`, or `shape:FILE[,absolute][,dx=..,dy=..]`
-    /// (the shape file's `#` cells are the target).
-    pub fn parse_flag(
-        text: &str,
-        read_shape: &dyn Fn(&str) -> Result<Vec<Cell>, String>,
-    ) -> Result<TaskSpec, String> {
-        let (name, params) = text.split_once(':').unwrap_or((text, ""));
-        let mut map = std::collections::BTreeMap::new();
-        let mut words = Vec::new();
-        for p in params.split(',').map(str::trim).filter(|p| !p.is_empty()) {
-            match p.split_once('=') {
-                Some((k, v)) => {
-                    map.insert(k.trim().to_string(), v.trim().to_string());
-                }
-                None => words.push(p.to_string()),
-            }
-        }
-        let int = |map: &std::collections::BTreeMap<String, String>,
-                   k: &str|
-         -> Result<Option<i32>, String> {
-            map.get(k)
-                .map(|v| {
-                    v.parse::<i32>()
-                        .map_err(|_| format!("--task {name}: `{k}={v}` is not a whole number"))
-                })
-                .transpose()
-        };
-        let known = |allowed: &[&str], words_ok: usize| -> Result<(), String> {
-            if let Some(k) = map.keys().find(|k| !allowed.contains(&k.as_str())) {
-                return Err(format!(
-                    "--task {name}: unknown parameter `{k}` (expected {})",
-                    allowed.join(", ")
-                ));
-            }
-            if words.len() > words_ok {
-                return Err(format!("--task {name}: unexpected `{}`", words[words_ok]));
-            }
-            Ok(())
-        };
-        match name.trim() {
-            "east" | "locomotion" => {
-                known(&["direction"], 0)?;
-                let direction = match map.get("direction") {
-                    None => Direction::default(),
-                    Some(d) => Direction::Named(d.clone()),
-                };
-                Ok(TaskSpec::Locomotion { direction })
-            }
-            "goal" => {
-                known(&["x", "y", "x2", "y2"], 0)?;
-                let (Some(x), Some(y)) = (int(&map, "x")?, int(&map, "y")?) else {
-                    return Err("--task goal needs x= and y= (the goal cell)".into());
-                };
-                let max = match (int(&map, "x2")?, int(&map, "y2")?) {
-                    (None, None) => None,
-                    (x2, y2) => Some([x2.unwrap_or(x), y2.unwrap_or(y)]),
-                };
-                Ok(TaskSpec::Goal { min: [x, y], max })
-            }
-            "shape" => {
-                known(&["dx", "dy"], 2)?;
-                let Some(file) = words.first() else {
-                    return Err("--task shape needs a shape file: `shape:FILE`".into());
-                };
-                let relative = match words.get(1).map(String::as_str) {
-                    None => true,
-                    Some("absolute") => false,
-                    Some(other) => {
-                        return Err(format!(
-                            "--task shape: unexpected `{other}` (expected `absolute`)"
-                        ))
-                    }
-                };
-                let cells = read_shape(file)?.iter().map(|c| [c.x, c.y]).collect();
-                let offset = [int(&map, "dx")?.unwrap_or(0), int(&map, "dy")?.unwrap_or(0)];
-                Ok(TaskSpec::Shape {
-                    cells,
-                    relative,
-                    offset,
-                })
-            }
-            other => Err(format!(
-                "unknown task `{other}` (expected locomotion, goal or shape)"
-            )),
-        }
-    }
 }
 
 #[cfg(test)]
@@ -509,14 +499,14 @@ mod tests {
         .unwrap_err();
         assert_eq!(e.key, "task.direction");
         let no_files = |_: &str| -> Result<Vec<Cell>, String> { Err("no".into()) };
-        assert!(Task::parse_flag("dance", &no_files)
+        assert!(TaskSpec::parse_flag("dance", &no_files)
             .unwrap_err()
             .contains("unknown task"));
-        assert!(Task::parse_flag("goal:x=1", &no_files)
+        assert!(TaskSpec::parse_flag("goal:x=1", &no_files)
             .unwrap_err()
             .contains("needs x= and y="));
         assert_eq!(
-            Task::parse_flag("goal:x=1,y=2", &no_files).unwrap(),
+            TaskSpec::parse_flag("goal:x=1,y=2", &no_files).unwrap(),
             TaskSpec::Goal {
                 min: [1, 2],
                 max: None

@@ -2,6 +2,7 @@
 //! named terrain generators or listed cells, around a start robot.
 
 use crate::action::Cell;
+use crate::flag::Flag;
 use crate::limits::MAX_OBSTACLES;
 use crate::robot::{InvalidRobot, Robot};
 use crate::task::{Task, TaskSpec};
@@ -92,24 +93,26 @@ fn ten() -> i32 {
     10
 }
 
-/// A terrain that cannot be built: which parameter, and why.
+/// A value that cannot be used: which key, and why. Terrains and tasks
+/// name theirs as configs write them (`world.height`, `task.min`; `world`
+/// for the world as a whole); `srmr-learn`'s `ConfigError` is this type.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub struct WorldError {
-    /// The parameter, as `world.height`; `world` for the world as a whole.
+pub struct KeyError {
+    /// The key, dotted.
     pub key: String,
     pub problem: String,
 }
 
-impl fmt::Display for WorldError {
+impl fmt::Display for KeyError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "`{}`: {}", self.key, self.problem)
     }
 }
 
-impl std::error::Error for WorldError {}
+impl std::error::Error for KeyError {}
 
-fn bad(key: &str, problem: impl Into<String>) -> WorldError {
-    WorldError {
+fn bad(key: &str, problem: impl Into<String>) -> KeyError {
+    KeyError {
         key: format!("world.{key}"),
         problem: problem.into(),
     }
@@ -136,7 +139,7 @@ impl Terrain {
 
     /// The obstacle cells around a start robot whose East edge is `east`,
     /// every parameter checked first.
-    pub fn obstacles(&self, east: i32) -> Result<Vec<Cell>, WorldError> {
+    pub fn obstacles(&self, east: i32) -> Result<Vec<Cell>, KeyError> {
         let size = |key: &str, v: i32, min: i32| {
             if (min..=MAX_EXTENT).contains(&v) {
                 Ok(v)
@@ -156,22 +159,20 @@ impl Terrain {
             None => Ok(east.saturating_add(2)),
         };
         // Columns `x0..x0+width` filled from y = 0 up to `height(x)`.
-        let columns =
-            |x0: i32, width: i32, height: &dyn Fn(i32) -> i32| -> Result<Vec<Cell>, WorldError> {
-                let total: i64 = (0..width).map(|i| i64::from(height(i))).sum();
-                if total > MAX_OBSTACLES as i64 {
-                    return Err(bad(
-                        "",
-                        format!("{total} obstacle cells; srmr holds at most {MAX_OBSTACLES}"),
-                    ));
-                }
-                Ok((0..width)
-                    .flat_map(|i| (0..height(i)).map(move |y| Cell::new(x0 + i, y)))
-                    .collect())
-            };
-        let fix = |e: WorldError| WorldError {
-            key: e.key.trim_end_matches('.').to_string(),
-            ..e
+        let columns = |x0: i32,
+                       width: i32,
+                       height: &dyn Fn(i32) -> i32|
+         -> Result<Vec<Cell>, KeyError> {
+            let total: i64 = (0..width).map(|i| i64::from(height(i))).sum();
+            if total > MAX_OBSTACLES as i64 {
+                return Err(KeyError {
+                    key: "world".into(),
+                    problem: format!("{total} obstacle cells; srmr holds at most {MAX_OBSTACLES}"),
+                });
+            }
+            Ok((0..width)
+                .flat_map(|i| (0..height(i)).map(move |y| Cell::new(x0 + i, y)))
+                .collect())
         };
         match self {
             Terrain::Flat => Ok(Vec::new()),
@@ -181,7 +182,7 @@ impl Terrain {
                 length,
             } => {
                 let (h, l) = (size("height", *height, 1)?, size("length", *length, 1)?);
-                columns(at(x)?, l, &|_| h).map_err(fix)
+                columns(at(x)?, l, &|_| h)
             }
             Terrain::Stairs {
                 rise,
@@ -200,7 +201,7 @@ impl Terrain {
                 }
                 let width = (i64::from(w) * i64::from(n - 1) + i64::from(l))
                     .min(i64::from(MAX_EXTENT) * 2) as i32;
-                columns(at(x)?, width, &|i| r * (i / w + 1).min(n)).map_err(fix)
+                columns(at(x)?, width, &|i| r * (i / w + 1).min(n))
             }
             Terrain::Wall {
                 height,
@@ -211,7 +212,7 @@ impl Terrain {
                     size("height", *height, 1)?,
                     size("thickness", *thickness, 1)?,
                 );
-                columns(at(x)?, t, &|_| h).map_err(fix)
+                columns(at(x)?, t, &|_| h)
             }
             Terrain::Tunnel {
                 height,
@@ -221,7 +222,7 @@ impl Terrain {
                 let (h, l) = (size("height", *height, 1)?, size("length", *length, 1)?);
                 let x0 = at(x)?;
                 // Pillars at x0 and x0 + l + 1, the ceiling on top of them.
-                let mut cells = columns(x0, 1, &|_| h + 1).map_err(fix)?;
+                let mut cells = columns(x0, 1, &|_| h + 1)?;
                 cells.extend((1..=l).map(|i| Cell::new(x0 + i, h)));
                 cells.extend((0..=h).map(|y| Cell::new(x0 + l + 1, y)));
                 Ok(cells)
@@ -235,7 +236,7 @@ impl Terrain {
                 let (h, l) = (size("height", *height, 1)?, size("length", *length, 1)?);
                 let mut rng = crate::SimRng::seed_from_u64(*seed);
                 let heights: Vec<i32> = (0..l).map(|_| rng.random_range(0..=h)).collect();
-                columns(at(x)?, l, &|i| heights[i as usize]).map_err(fix)
+                columns(at(x)?, l, &|i| heights[i as usize])
             }
             Terrain::Cells { cells, .. } => {
                 if cells.len() > MAX_OBSTACLES {
@@ -257,7 +258,7 @@ impl Terrain {
 
     /// The start robot among this terrain: the terrain's own start cells,
     /// or `block` (the start block of SPEC section 6), checked.
-    pub fn place(&self, block: Vec<Cell>) -> Result<Robot, WorldError> {
+    pub fn place(&self, block: Vec<Cell>) -> Result<Robot, KeyError> {
         let cells = self.start().unwrap_or(block);
         let east = cells.iter().map(|c| c.x).max().unwrap_or(0);
         let obstacles = self.obstacles(east)?;
@@ -268,7 +269,7 @@ impl Terrain {
                 }
                 other => format!("the start robot: {other}"),
             };
-            WorldError {
+            KeyError {
                 key: "world".into(),
                 problem,
             }
@@ -287,19 +288,18 @@ impl Terrain {
     /// Parses the command-line form `NAME[:KEY=VALUE,...]`, e.g.
     /// `step:height=2,at=8` (the keys and values of the `[world]` table).
     pub fn parse_flag(text: &str) -> Result<Terrain, String> {
-        let (name, params) = text.split_once(':').unwrap_or((text, ""));
+        let flag = Flag::parse(text);
+        let name = flag.name;
+        if let Some(word) = flag.words.first() {
+            return Err(format!("`{word}`: expected KEY=VALUE"));
+        }
         let mut table = toml::Table::new();
-        table.insert("terrain".into(), toml::Value::String(name.trim().into()));
-        for pair in params.split(',').filter(|p| !p.trim().is_empty()) {
-            let (key, value) = pair
-                .split_once('=')
-                .ok_or_else(|| format!("`{pair}`: expected KEY=VALUE"))?;
-            let value: toml::Value = value
-                .trim()
+        table.insert("terrain".into(), toml::Value::String(name.into()));
+        for (key, value) in flag.pairs {
+            let value = value
                 .parse::<i64>()
-                .map(toml::Value::Integer)
-                .map_err(|_| format!("`{}`: expected a whole number", pair.trim()))?;
-            table.insert(key.trim().into(), value);
+                .map_err(|_| format!("`{key}={value}`: expected a whole number"))?;
+            table.insert(key.into(), toml::Value::Integer(value));
         }
         toml::Value::Table(table)
             .try_into()
@@ -307,8 +307,7 @@ impl Terrain {
                 let m = e.message().trim().to_string();
                 if m.contains("unknown variant") {
                     format!(
-                        "unknown terrain `{}` (expected one of {})",
-                        name.trim(),
+                        "unknown terrain `{name}` (expected one of {})",
                         Terrain::NAMES.join(", ")
                     )
                 } else {
@@ -336,17 +335,17 @@ impl World {
 
     /// `terrain` around `block` (or the terrain's own start), with `task`
     /// resolved against it; each error names its key.
-    pub fn new(terrain: &Terrain, task: &TaskSpec, block: Vec<Cell>) -> Result<World, WorldError> {
+    pub fn new(terrain: &Terrain, task: &TaskSpec, block: Vec<Cell>) -> Result<World, KeyError> {
         let start = terrain.place(block)?;
         let task = task.resolve(start.cells(), start.obstacles())?;
         Ok(World { start, task })
     }
 
     /// The same terrain and task with `start` (checked among the obstacles).
-    pub fn with_start(&self, start: Robot) -> Result<World, WorldError> {
+    pub fn with_start(&self, start: Robot) -> Result<World, KeyError> {
         let start = start
             .among(self.start.obstacles().to_vec())
-            .map_err(|e| WorldError {
+            .map_err(|e| KeyError {
                 key: "world".into(),
                 problem: format!("the start robot: {e}"),
             })?;

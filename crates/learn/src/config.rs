@@ -6,7 +6,6 @@ use crate::space::ObservationSpace;
 use serde::{Deserialize, Serialize};
 use srmr_lattice::limits::{MAX_MODULES, MAX_STEPS};
 use srmr_lattice::{Support, TaskSpec, Terrain, TurnOrder, World};
-use std::fmt;
 
 /// Episodes of one trial, IGAPS stages included (10 million): the learning
 /// curve keeps 40 bytes an episode (400 MB at this length), and at 15
@@ -219,20 +218,9 @@ pub fn complete_schedules(table: &mut toml::Table) {
     }
 }
 
-/// A config value that cannot be used: which key, and why.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct ConfigError {
-    pub key: String,
-    pub problem: String,
-}
-
-impl fmt::Display for ConfigError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "`{}`: {}", self.key, self.problem)
-    }
-}
-
-impl std::error::Error for ConfigError {}
+/// A config value that cannot be used: which key, and why (the world's
+/// and the task's errors are of the same kind).
+pub type ConfigError = srmr_lattice::KeyError;
 
 /// A number as people write it: `1e308`, not 309 digits.
 pub(crate) fn short(v: f64) -> String {
@@ -424,7 +412,6 @@ impl LearnConfig {
             &self.task,
             srmr_lattice::block_cells(self.modules),
         )
-        .map_err(|e| bad(&e.key, e.problem))
     }
 
     /// Whether the paper's world: flat ground, East locomotion.

@@ -108,7 +108,7 @@ struct Watch<'a> {
     steps: usize,
     start: Vec<Cell>,
     end: Vec<Cell>,
-    centroids: Vec<f64>,
+    progress: Vec<f64>,
     shapes: Vec<u64>,
     reached: Option<usize>,
 }
@@ -120,7 +120,7 @@ impl<'a> Watch<'a> {
             steps,
             start: Vec::new(),
             end: Vec::new(),
-            centroids: Vec::with_capacity(steps + 1),
+            progress: Vec::with_capacity(steps + 1),
             shapes: Vec::with_capacity(RECURRENCE_FACTOR * steps + 1),
             reached: None,
         }
@@ -129,7 +129,7 @@ impl<'a> Watch<'a> {
     /// After step `step` (0: the start).
     fn record(&mut self, step: usize, robot: &Robot) {
         if step <= self.steps {
-            self.centroids.push(self.task.progress(robot.cells()));
+            self.progress.push(self.task.progress(robot.cells()));
             if self.reached.is_none()
                 && matches!(self.task, Task::Goal { .. })
                 && self.task.success(robot.cells()) == Some(1.0)
@@ -267,7 +267,7 @@ pub fn test_run<S: Controller, G: Controller>(
         ..episode
     }
     .run(&mut robot, sampled, &mut rng, &mut watch);
-    let c = &watch.centroids;
+    let c = &watch.progress;
     let advances = advance_windows(protocol.steps).map(|w| c[c.len() - 1] - c[c.len() - 1 - w]);
     let mut rng = stream(seed, 2 * k + 1);
     let mut robot = world.start.clone();
@@ -278,7 +278,7 @@ pub fn test_run<S: Controller, G: Controller>(
     episode.run(&mut robot, greedy, &mut rng, &mut stall);
     TestRun {
         reward: watch.reward(),
-        stuck: is_stuck(&watch.centroids),
+        stuck: is_stuck(&watch.progress),
         frozen: stall.frozen,
         recurrent: is_recurrent(&watch.shapes, protocol.steps),
         advances,
