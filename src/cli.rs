@@ -50,6 +50,8 @@ pub enum Command {
     Sweep(SweepArgs),
     /// Build a world (a terrain around the start block) and print or write it as a shape file.
     World(WorldCommandArgs),
+    /// Write a learned policy, and one module's GAPS learner, as C99 for the robot's microcontroller.
+    Export(ExportArgs),
 }
 
 /// The world and the task (docs/worlds.md).
@@ -224,6 +226,18 @@ pub struct RulesArgs {
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct ExportArgs {
+    /// A policy file written by `srmr train`.
+    pub policy: PathBuf,
+    /// The folder to write the C files in (made if missing); files of the same names are replaced.
+    #[arg(long = "c", value_name = "DIR")]
+    pub dir: PathBuf,
+    /// Whose policy: a module's, of a distributed file (a centralized file has one, module 0).
+    #[arg(long, value_name = "K", default_value_t = 0)]
+    pub module: usize,
 }
 
 #[derive(Args, Debug)]

@@ -14,6 +14,7 @@ mod cli;
 mod config;
 mod controller;
 mod eval;
+mod export;
 mod inspect;
 mod limits;
 mod play;
@@ -62,6 +63,7 @@ where
         cli::Command::Report(args) => reproduce::report(args, out),
         cli::Command::Sweep(args) => sweep::run(args, out),
         cli::Command::World(args) => world::run(args, out),
+        cli::Command::Export(args) => export::run(args, out),
     };
     match result.and_then(|()| out.flush().map_err(anyhow::Error::from)) {
         Ok(()) => 0,

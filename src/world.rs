@@ -8,29 +8,14 @@ use srmr_lattice::{Cell, Shape, TaskSpec, Terrain};
 use std::io::Write;
 use std::path::Path;
 
-/// `--world SPEC`: a generator (`step:height=2`) or a shape file whose `X`
-/// cells are the obstacles and `#` cells the start robot.
+/// `--world SPEC`: a generator (`step:height=2`) or a shape file.
 pub fn terrain(spec: &str) -> Result<Terrain> {
-    let name = spec.split(':').next().unwrap_or_default().trim();
-    if spec.contains(':') || Terrain::NAMES.contains(&name) {
-        return Terrain::parse_flag(spec).map_err(|e| anyhow!("--world {spec}: {e}"));
-    }
-    let path = Path::new(spec);
-    if !path.exists() && !spec.ends_with(".shape") {
-        bail!(
-            "--world {spec}: unknown terrain `{spec}` (expected one of {}, or a shape file)",
-            Terrain::NAMES.join(", ")
-        );
-    }
-    Ok(Terrain::of_shape(&Shape::read(path)?.into_robot()))
+    Terrain::from_spec(spec).map_err(|e| anyhow!("--world {spec}: {e}"))
 }
 
 /// `--task SPEC`.
 pub fn task(spec: &str) -> Result<TaskSpec> {
-    TaskSpec::parse_flag(spec, &|file| {
-        shape_cells(Path::new(file)).map_err(|e| format!("{e:#}"))
-    })
-    .map_err(|e| anyhow!("{e}"))
+    TaskSpec::from_spec(spec).map_err(|e| anyhow!("{e}"))
 }
 
 /// The `#` cells of a shape file (its obstacles, if any, are ignored): a

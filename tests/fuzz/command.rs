@@ -375,6 +375,23 @@ pub fn command_line() -> impl Strategy<Value = Vec<Arg>> {
         ]),
         Just(vec![Arg::Text("report".into()), Arg::Missing]),
     ];
+    let export = (
+        input(Kind::Policy),
+        prop_oneof![
+            Just(Arg::Output("c")),
+            Just(Arg::Output("out.json")),
+            Just(Arg::Folder),
+            Just(Arg::Missing)
+        ],
+        some_of(vec![flag("--module", count(2, u32::MAX as u64)).boxed()]),
+    )
+        .prop_map(|(p, dir, a)| {
+            [
+                vec![Arg::Text("export".into()), p, Arg::Text("--c".into()), dir],
+                a,
+            ]
+            .concat()
+        });
     let odd = prop_oneof![
         Just(vec![Arg::Text("--help".into())]),
         Just(vec![Arg::Text("--version".into())]),
@@ -392,6 +409,7 @@ pub fn command_line() -> impl Strategy<Value = Vec<Arg>> {
         1 => reproduce,
         1 => sweep,
         1 => report,
+        1 => export,
         1 => odd,
     ]
 }

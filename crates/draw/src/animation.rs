@@ -48,6 +48,28 @@ pub fn animation_gif(
     })
 }
 
+/// One frame of an animation whose window covers `window` (frames of the
+/// same run; the first gives the dashed start line), drawn as the GIF's
+/// frames are (`t = <step>` above the world), as rows of RGB pixels:
+/// `(width, height, bytes)`, `3 * width * height` bytes, top row first.
+pub fn frame_rgb(
+    window: &[Frame],
+    frame: &Frame,
+    style: &Style,
+) -> Result<(u32, u32, Vec<u8>), DrawError> {
+    let movie = Movie::plan(window, style)?;
+    let (w, h) = movie.size;
+    let mut rgb = vec![0; w as usize * h as usize * 3];
+    {
+        let backend = BitMapBackend::<RGBPixel>::with_buffer_and_format(&mut rgb, movie.size)
+            .map_err(DrawError::backend)?;
+        let root = backend.into_drawing_area();
+        movie.draw(&root, frame, style)?;
+        root.present().map_err(DrawError::backend)?;
+    }
+    Ok((w, h, rgb))
+}
+
 struct Movie {
     pad: i32,
     world: Placement,

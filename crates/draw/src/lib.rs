@@ -71,8 +71,9 @@ mod rules;
 mod scenery;
 mod strip;
 mod style;
+mod text;
 
-pub use animation::animation_gif;
+pub use animation::{animation_gif, frame_rgb};
 pub use curves::{
     learning_curves_png, learning_curves_svg, CurveFigure, Series, CURVE_SIZE, DODGE_PX,
 };
@@ -83,3 +84,4 @@ pub use rules::{rules_png, rules_svg, RulePicture};
 pub use scenery::Scenery;
 pub use strip::{film_strip_png, film_strip_svg};
 pub use style::{palette20, Style};
+pub use text::text_frames;

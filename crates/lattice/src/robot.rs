@@ -255,6 +255,23 @@ impl Robot {
         })
     }
 
+    /// [`Robot::executable`], searching with marks in the grid (cleared
+    /// after) instead of a set: the same moves, several times faster, for
+    /// callers that hold the robot mutably (the environments' masks).
+    pub fn executable_mut(&mut self, module: usize) -> ActionSet {
+        let p = self.cells[module];
+        let i = self.grid.index(p);
+        let ring = self.grid.ring(i);
+        let geometric = self.geometric(self.solid, p, i, ring);
+        if geometric.is_empty() || !RING_LINKS_FACES[ring as usize] && !self.links_faces(i, ring) {
+            return ActionSet::EMPTY;
+        }
+        geometric
+            .iter()
+            .filter(|&a| self.keeps_ground(self.solid, p, i, a))
+            .collect()
+    }
+
     /// [`Robot::executable`] for every module at once, in O(n): the cut
     /// modules (those whose removal would split the robot) come from one
     /// depth-first search (Tarjan's articulation points) instead of a

@@ -102,6 +102,17 @@ pub struct Rewards {
 }
 
 impl TaskSpec {
+    /// A task from its command-line spec (`--task`, and the Python
+    /// binding's `task=`), reading a target shape file when it names one
+    /// (its `#` cells; it must read as a robot).
+    pub fn from_spec(spec: &str) -> Result<TaskSpec, String> {
+        TaskSpec::parse_flag(spec, &|file| {
+            crate::Shape::read(std::path::Path::new(file))
+                .map(|s| s.cells().to_vec())
+                .map_err(|e| e.to_string())
+        })
+    }
+
     /// Parses the command-line form: `east`/`locomotion[:direction=W]`,
     /// `goal:x=12,y=3[,x2=..,y2=..]`, or `shape:FILE[,absolute][,dx=..,dy=..]`
     /// (the shape file's `#` cells are the target).

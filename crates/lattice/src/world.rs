@@ -285,6 +285,25 @@ impl Terrain {
         }
     }
 
+    /// A terrain from its command-line spec (`--world`, and the Python
+    /// binding's `world=`): a generator (`step:height=2`) or a shape file
+    /// whose `X` cells are the obstacles and `#` cells the start robot.
+    pub fn from_spec(spec: &str) -> Result<Terrain, String> {
+        let name = spec.split(':').next().unwrap_or_default().trim();
+        if spec.contains(':') || Terrain::NAMES.contains(&name) {
+            return Terrain::parse_flag(spec);
+        }
+        let path = std::path::Path::new(spec);
+        if !path.exists() && !spec.ends_with(".shape") {
+            return Err(format!(
+                "unknown terrain `{spec}` (expected one of {}, or a shape file)",
+                Terrain::NAMES.join(", ")
+            ));
+        }
+        let shape = crate::Shape::read(path).map_err(|e| e.to_string())?;
+        Ok(Terrain::of_shape(&shape.into_robot()))
+    }
+
     /// Parses the command-line form `NAME[:KEY=VALUE,...]`, e.g.
     /// `step:height=2,at=8` (the keys and values of the `[world]` table).
     pub fn parse_flag(text: &str) -> Result<Terrain, String> {

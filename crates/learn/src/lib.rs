@@ -53,6 +53,11 @@ pub use evaluate::{
     advance_windows, is_recurrent, is_stuck, mean_sd, test_policies, test_run, test_runs,
     PolicyController, TestRun,
 };
+/// The constants of srmr's `e^x` (`softmax.rs`), for ports that must give
+/// its bits (the C export).
+pub mod exp {
+    pub use crate::softmax::{INV_FACTORIAL, LN2_HI, LN2_LO, LOG2_E, MIN, SHIFT};
+}
 pub use features::{extended_masks, indicator_masks, standard_masks, Mask};
 pub use file::PolicyFile;
 pub use gaps::{add_trace, Counts, Gaps};

@@ -98,6 +98,20 @@ impl Policy {
         }
     }
 
+    /// The action drawn after `o` with the uniform number `u` in `[0, 1)`,
+    /// as srmr's learners and test runs draw it: the number of cumulative
+    /// thresholds at or below `u` (for callers that bring their own `u`,
+    /// such as the Python binding).
+    pub fn draw(&self, o: usize, u: f64) -> Action {
+        let below = self
+            .boltzmann(o)
+            .thresholds
+            .iter()
+            .filter(|&&t| u >= t)
+            .count();
+        Action::ALL[below]
+    }
+
     /// The most probable allowed action (ties to the lowest index).
     pub fn greedy(&self, o: usize) -> Action {
         let p = self.probabilities(o);

@@ -214,17 +214,17 @@ fn max(x: &[f64; LANES]) -> f64 {
 /// which the loads after them would wait for).
 const LANES: usize = 12;
 
-const LOG2_E: f64 = std::f64::consts::LOG2_E;
+pub const LOG2_E: f64 = std::f64::consts::LOG2_E;
 /// `ln 2` split so that `k * LN2_HI` is exact for `|k| < 2^11` (fdlibm's split).
-const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
-const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
+pub const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+pub const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
 /// Adding `1.5 * 2^52` rounds to an integer and leaves it in the low bits.
-const SHIFT: f64 = 6_755_399_441_055_744.0;
+pub const SHIFT: f64 = 6_755_399_441_055_744.0;
 /// Below this, `e^x` is under `3.4e-308` and is taken as zero.
-const MIN: f64 = -708.0;
+pub const MIN: f64 = -708.0;
 /// `1 / n!`, `n = 0..=13`: the Taylor series of `e^r` for `|r| <= ln(2) / 2`
 /// to 13th order, whose remainder is far under one ulp.
-const INV_FACTORIAL: [f64; 14] = [
+pub const INV_FACTORIAL: [f64; 14] = [
     1.0,
     1.0,
     1.0 / 2.0,

@@ -1,0 +1,289 @@
+//! Many robots stepped together, across threads, into arrays the caller
+//! owns (the Python `VecEnv`). Each robot is a [`Session`] with its own
+//! generator, so results do not depend on the thread count.
+
+use crate::config::EnvConfig;
+use crate::session::Session;
+use rand::RngExt;
+use rayon::prelude::*;
+use srmr_lattice::{stream, Action, SimRng};
+use std::sync::Arc;
+
+/// Robots per rayon task: enough work to outweigh handing it out.
+const CHUNK: usize = 16;
+
+/// What a call writes, row `e * M + i` for module `i` of robot `e` (or row
+/// `e` in turn mode), each slice the caller's: `obs` `k` bytes a row,
+/// `mask` 9.
+pub struct Outputs<'a> {
+    pub obs: &'a mut [u8],
+    pub mask: &'a mut [u8],
+    /// Per module: the reward paid by this call.
+    pub reward: &'a mut [f32],
+    /// Per module: srmr's tasks have no terminal states, so always false.
+    pub terminated: &'a mut [bool],
+    /// Per module: the robot's episode ran its `T` steps in this call (it
+    /// was reset, and `obs` is the new episode's).
+    pub truncated: &'a mut [bool],
+    /// Per module: its action (or, in turn mode, the acting module's) was a
+    /// move that did not execute.
+    pub failed: &'a mut [bool],
+    /// The observations at the end of episodes that ended in this call, in
+    /// `obs`'s layout (other rows untouched).
+    pub final_obs: &'a mut [u8],
+}
+
+/// `E` robots under one [`EnvConfig`].
+pub struct Batch {
+    config: Arc<EnvConfig>,
+    sessions: Vec<Session>,
+    /// Per robot, for [`Batch::sample_actions`]: a stream apart from the
+    /// turn orders', so sampling does not change them.
+    samplers: Vec<SimRng>,
+    pool: rayon::ThreadPool,
+}
+
+impl Batch {
+    /// `envs` robots, robot `e` seeded with `seed + e` (as Gymnasium seeds
+    /// a vector of environments), on `threads` threads (0: one per core).
+    pub fn new(
+        config: EnvConfig,
+        envs: usize,
+        seed: u64,
+        threads: usize,
+    ) -> Result<Batch, rayon::ThreadPoolBuildError> {
+        let config = Arc::new(config);
+        let sessions = (0..envs)
+            .map(|e| Session::new(config.clone(), seed.wrapping_add(e as u64)))
+            .collect();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()?;
+        let mut batch = Batch {
+            config,
+            sessions,
+            samplers: Vec::new(),
+            pool,
+        };
+        batch.seed_samplers(seed);
+        Ok(batch)
+    }
+
+    fn seed_samplers(&mut self, seed: u64) {
+        self.samplers = (0..self.sessions.len())
+            .map(|e| stream(seed.wrapping_add(e as u64), 1))
+            .collect();
+    }
+
+    pub fn config(&self) -> &EnvConfig {
+        &self.config
+    }
+
+    pub fn len(&self) -> usize {
+        self.sessions.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.sessions.is_empty()
+    }
+
+    pub fn sessions(&self) -> &[Session] {
+        &self.sessions
+    }
+
+    /// Resets every robot (robot `e` to `seed + e` when seeded) and writes
+    /// the first observations and masks.
+    pub fn reset(&mut self, seed: Option<u64>, obs: &mut [u8], mask: &mut [u8]) {
+        if let Some(seed) = seed {
+            self.seed_samplers(seed);
+        }
+        let (m, k) = (self.config.modules(), self.config.observation_bits());
+        let sessions = &mut self.sessions;
+        self.pool.install(|| {
+            sessions
+                .par_iter_mut()
+                .zip(obs.par_chunks_mut(m * k))
+                .zip(mask.par_chunks_mut(m * 9))
+                .enumerate()
+                .with_min_len(CHUNK)
+                .for_each(|(e, ((s, obs), mask))| {
+                    s.reset(seed.map(|seed| seed.wrapping_add(e as u64)));
+                    write_all(s, obs, mask, k);
+                });
+        });
+    }
+
+    /// One time step of every robot: `actions[e * M + i]` is module `i` of
+    /// robot `e`'s ([`Session::step`]). Robots whose episode ends are reset
+    /// at once (Gymnasium's same-step autoreset).
+    pub fn step(&mut self, actions: &[Action], out: Outputs<'_>) {
+        let (m, k) = (self.config.modules(), self.config.observation_bits());
+        let sessions = &mut self.sessions;
+        let Outputs {
+            obs,
+            mask,
+            reward,
+            terminated,
+            truncated,
+            failed,
+            final_obs,
+        } = out;
+        self.pool.install(|| {
+            sessions
+                .par_iter_mut()
+                .zip(actions.par_chunks(m))
+                .zip(obs.par_chunks_mut(m * k))
+                .zip(mask.par_chunks_mut(m * 9))
+                .zip(reward.par_chunks_mut(m))
+                .zip(terminated.par_chunks_mut(m))
+                .zip(truncated.par_chunks_mut(m))
+                .zip(failed.par_chunks_mut(m))
+                .zip(final_obs.par_chunks_mut(m * k))
+                .with_min_len(CHUNK)
+                .for_each(
+                    |(
+                        (((((((s, actions), obs), mask), reward), terminated), truncated), failed),
+                        final_obs,
+                    )| {
+                        s.step(actions, failed);
+                        reward
+                            .iter_mut()
+                            .zip(s.rewards())
+                            .for_each(|(r, &v)| *r = v as f32);
+                        terminated.iter_mut().for_each(|t| *t = false);
+                        let over = s.is_over();
+                        truncated.iter_mut().for_each(|t| *t = over);
+                        if over {
+                            write_observations(s, final_obs, k);
+                            s.reset(None);
+                        }
+                        write_all(s, obs, mask, k);
+                    },
+                );
+        });
+    }
+
+    /// One turn of every robot: `actions[e]` is taken by robot `e`'s current
+    /// module ([`Session::act`]); then `obs`/`mask` row `e` are its next
+    /// module's and `agent[e]` that module. Rewards (per module, `E * M`)
+    /// are paid when a step ends; a robot whose episode ends is reset.
+    pub fn turn(&mut self, actions: &[Action], agent: &mut [u32], out: Outputs<'_>) {
+        let (m, k) = (self.config.modules(), self.config.observation_bits());
+        let sessions = &mut self.sessions;
+        let Outputs {
+            obs,
+            mask,
+            reward,
+            terminated,
+            truncated,
+            failed,
+            final_obs,
+        } = out;
+        self.pool.install(|| {
+            sessions
+                .par_iter_mut()
+                .zip(actions.par_iter())
+                .zip(agent.par_iter_mut())
+                .zip(obs.par_chunks_mut(k))
+                .zip(mask.par_chunks_mut(9))
+                .zip(reward.par_chunks_mut(m))
+                .zip(terminated.par_iter_mut())
+                .zip(truncated.par_iter_mut())
+                .zip(failed.par_iter_mut())
+                .zip(final_obs.par_chunks_mut(k))
+                .with_min_len(CHUNK)
+                .for_each(
+                    |(
+                        (
+                            (
+                                ((((((s, &action), agent), obs), mask), reward), terminated),
+                                truncated,
+                            ),
+                            failed,
+                        ),
+                        final_obs,
+                    )| {
+                        let outcome = s.act(action).expect("sessions are reset when over");
+                        *failed = outcome.failed;
+                        let paid = outcome.step_ended;
+                        reward
+                            .iter_mut()
+                            .zip(s.rewards())
+                            .for_each(|(r, &v)| *r = if paid { v as f32 } else { 0.0 });
+                        *terminated = false;
+                        *truncated = s.is_over();
+                        if s.is_over() {
+                            s.write_observation(outcome.module, final_obs);
+                            s.reset(None);
+                        }
+                        let next = s.current().expect("a reset session has a turn");
+                        *agent = next as u32;
+                        s.write_observation(next, obs);
+                        s.write_mask(next, mask);
+                    },
+                );
+        });
+    }
+
+    /// Writes turn mode's first rows: each robot's current module, its
+    /// observation and mask.
+    pub fn write_turns(&mut self, agent: &mut [u32], obs: &mut [u8], mask: &mut [u8]) {
+        let k = self.config.observation_bits();
+        for (e, s) in self.sessions.iter_mut().enumerate() {
+            let next = s.current().expect("a reset session has a turn");
+            agent[e] = next as u32;
+            s.write_observation(next, &mut obs[e * k..(e + 1) * k]);
+            s.write_mask(next, &mut mask[e * 9..(e + 1) * 9]);
+        }
+    }
+
+    /// A uniformly random action among each row's mask (`mask`, 9 bytes a
+    /// row, as written by the last call), from each robot's own sampler.
+    pub fn sample_actions(&mut self, mask: &[u8], actions: &mut [u8]) {
+        let rows = actions.len() / self.sessions.len().max(1);
+        let samplers = &mut self.samplers;
+        self.pool.install(|| {
+            samplers
+                .par_iter_mut()
+                .zip(mask.par_chunks(rows * 9))
+                .zip(actions.par_chunks_mut(rows))
+                .with_min_len(CHUNK)
+                .for_each(|((rng, mask), actions)| {
+                    for (row, a) in mask.chunks_exact(9).zip(actions.iter_mut()) {
+                        *a = pick(row, rng);
+                    }
+                });
+        });
+    }
+}
+
+/// A uniformly random legal action of a 9-byte mask row (NOP if none).
+fn pick(row: &[u8], rng: &mut SimRng) -> u8 {
+    let legal = row.iter().filter(|&&v| v != 0).count();
+    if legal == 0 {
+        return 0;
+    }
+    let mut k = rng.random_range(0..legal);
+    for (a, &v) in row.iter().enumerate() {
+        if v != 0 {
+            if k == 0 {
+                return a as u8;
+            }
+            k -= 1;
+        }
+    }
+    0
+}
+
+fn write_observations(s: &Session, obs: &mut [u8], k: usize) {
+    for (i, row) in obs.chunks_exact_mut(k).enumerate() {
+        s.write_observation(i, row);
+    }
+}
+
+fn write_all(s: &mut Session, obs: &mut [u8], mask: &mut [u8], k: usize) {
+    write_observations(s, obs, k);
+    for (i, row) in mask.chunks_exact_mut(9).enumerate() {
+        s.write_mask(i, row);
+    }
+}

@@ -1,0 +1,53 @@
+//! Pictures of a session's robot: text (`ansi`) and RGB pixels (`rgb_array`).
+
+use crate::session::Session;
+use srmr_draw::{frame_rgb, text_frames, DrawError, Frame, Scenery, Style};
+use srmr_lattice::Cell;
+
+/// The robot now as `srmr play --show` prints a frame: `#` modules, `X`
+/// obstacles, `+` goal or target cells, `=` the ground.
+pub fn ansi(session: &Session) -> String {
+    let frame = Frame::of_robot(session.t(), session.robot());
+    text_frames(&[&frame], &session.config().world)
+}
+
+/// Follows an episode's pictures: every picture's window covers the start
+/// and every position drawn since, as an animation's frames do, so that
+/// pictures taken in turn show the robot moving (and grow as it goes).
+#[derive(Clone, Debug, Default)]
+pub struct Camera {
+    start: Option<Frame>,
+    /// Corners of the box around every drawn frame.
+    seen: Option<(Cell, Cell)>,
+}
+
+impl Camera {
+    /// Forgets the episode (after a reset).
+    pub fn clear(&mut self) {
+        *self = Camera::default();
+    }
+
+    /// The robot now as a frame of srmr's animations: `(height, width, RGB
+    /// bytes)`, rows top first.
+    pub fn rgb(&mut self, session: &Session) -> Result<(usize, usize, Vec<u8>), DrawError> {
+        let world = &session.config().world;
+        let style = Style {
+            scenery: Scenery::of(&world.start, &world.task),
+            ..Style::default()
+        };
+        let frame = Frame::of_robot(session.t(), session.robot());
+        let start = self
+            .start
+            .get_or_insert_with(|| Frame::of_robot(0, &world.start))
+            .clone();
+        let (mut lo, mut hi) = self.seen.unwrap_or((frame.cells[0], frame.cells[0]));
+        for c in &frame.cells {
+            lo = Cell::new(lo.x.min(c.x), lo.y.min(c.y));
+            hi = Cell::new(hi.x.max(c.x), hi.y.max(c.y));
+        }
+        self.seen = Some((lo, hi));
+        let corners = Frame::new(frame.step, vec![lo, hi]);
+        let (w, h, bytes) = frame_rgb(&[start, corners], &frame, &style)?;
+        Ok((h as usize, w as usize, bytes))
+    }
+}
