@@ -88,8 +88,16 @@ class Policy:
 
     def act(self, obs, rng=None, modules=None, greedy: bool = False):
         """Actions drawn from the policy (an int for one observation, else
-        an int64 array); ``rng`` is a ``numpy.random.Generator`` or a seed.
-        ``greedy=True`` takes the most probable action instead."""
+        an int64 array; a dict of agents' observations, as the parallel
+        environment gives them, gets a dict of actions); ``rng`` is a
+        ``numpy.random.Generator`` or a seed. ``greedy=True`` takes the most
+        probable action instead."""
+        if isinstance(obs, dict) and "observation" not in obs:
+            agents = list(obs)
+            index = [int(a.rsplit("_", 1)[1]) for a in agents]
+            bits = np.stack([obs[a]["observation"] for a in agents])
+            chosen = self.act(bits, rng, index if self.distributed else None, greedy)
+            return dict(zip(agents, chosen.tolist()))
         bits = self._bits(obs)
         if greedy:
             a = self._p.greedy(bits, modules)

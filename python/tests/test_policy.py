@@ -76,3 +76,13 @@ def test_distributed_policies_pick_modules():
 def test_evaluate(trained):
     r = trained.evaluate(runs=5, seed=2)
     assert r["reward"].shape == (5,) and r["stuck"].dtype == np.bool_
+
+
+def test_a_policy_drives_the_parallel_env(trained):
+    p = srmr.parallel_env(modules=6)
+    obs, _ = p.reset(seed=0)
+    rng = np.random.default_rng(0)
+    while p.agents:
+        actions = trained.act(obs, rng)
+        assert set(actions) == set(p.agents) and all(0 <= a < 9 for a in actions.values())
+        obs, *_ = p.step(actions)

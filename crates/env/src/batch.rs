@@ -18,19 +18,65 @@ const CHUNK: usize = 16;
 pub struct Outputs<'a> {
     pub obs: &'a mut [u8],
     pub mask: &'a mut [u8],
-    /// Per module: the reward paid by this call.
+    /// Per module (`E * M` in both modes): the reward paid by this call.
     pub reward: &'a mut [f32],
-    /// Per module: srmr's tasks have no terminal states, so always false.
+    /// srmr's tasks have no terminal states, so always false.
     pub terminated: &'a mut [bool],
-    /// Per module: the robot's episode ran its `T` steps in this call (it
-    /// was reset, and `obs` is the new episode's).
+    /// The robot's episode ran its `T` steps in this call (it was reset,
+    /// and `obs` is the new episode's).
     pub truncated: &'a mut [bool],
-    /// Per module: its action (or, in turn mode, the acting module's) was a
-    /// move that did not execute.
+    /// The row's action (in turn mode, the acting module's) was a move that
+    /// did not execute.
     pub failed: &'a mut [bool],
     /// The observations at the end of episodes that ended in this call, in
     /// `obs`'s layout (other rows untouched).
     pub final_obs: &'a mut [u8],
+}
+
+/// One robot's part of [`Outputs`].
+struct Rows<'a> {
+    obs: &'a mut [u8],
+    mask: &'a mut [u8],
+    reward: &'a mut [f32],
+    terminated: &'a mut [bool],
+    truncated: &'a mut [bool],
+    failed: &'a mut [bool],
+    final_obs: &'a mut [u8],
+}
+
+impl<'a> Outputs<'a> {
+    /// Each robot's rows: `per` rows of observations and flags (`M`, or 1
+    /// in turn mode) and `m` of rewards.
+    fn split(self, per: usize, m: usize, k: usize) -> Vec<Rows<'a>> {
+        let Outputs {
+            obs,
+            mask,
+            reward,
+            terminated,
+            truncated,
+            failed,
+            final_obs,
+        } = self;
+        obs.chunks_mut(per * k)
+            .zip(mask.chunks_mut(per * 9))
+            .zip(reward.chunks_mut(m))
+            .zip(terminated.chunks_mut(per))
+            .zip(truncated.chunks_mut(per))
+            .zip(failed.chunks_mut(per))
+            .zip(final_obs.chunks_mut(per * k))
+            .map(
+                |((((((obs, mask), reward), terminated), truncated), failed), final_obs)| Rows {
+                    obs,
+                    mask,
+                    reward,
+                    terminated,
+                    truncated,
+                    failed,
+                    final_obs,
+                },
+            )
+            .collect()
+    }
 }
 
 /// `E` robots under one [`EnvConfig`].
@@ -40,7 +86,9 @@ pub struct Batch {
     /// Per robot, for [`Batch::sample_actions`]: a stream apart from the
     /// turn orders', so sampling does not change them.
     samplers: Vec<SimRng>,
-    pool: rayon::ThreadPool,
+    /// None for one thread: the calling thread does the work (handing it to
+    /// a pool thread costs more than a small batch's step).
+    pool: Option<rayon::ThreadPool>,
 }
 
 impl Batch {
@@ -59,6 +107,7 @@ impl Batch {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()?;
+        let pool = (pool.current_num_threads() > 1).then_some(pool);
         let mut batch = Batch {
             config,
             sessions,
@@ -91,25 +140,38 @@ impl Batch {
         &self.sessions
     }
 
+    /// Runs `work(e, session e, item e)` for every robot, on the pool's
+    /// threads or on this one.
+    fn each<T: Send>(&mut self, items: Vec<T>, work: impl Fn(usize, &mut Session, T) + Sync) {
+        let sessions = &mut self.sessions;
+        match &self.pool {
+            None => sessions
+                .iter_mut()
+                .zip(items)
+                .enumerate()
+                .for_each(|(e, (s, item))| work(e, s, item)),
+            Some(pool) => pool.install(|| {
+                sessions
+                    .par_iter_mut()
+                    .zip(items)
+                    .enumerate()
+                    .with_min_len(CHUNK)
+                    .for_each(|(e, (s, item))| work(e, s, item))
+            }),
+        }
+    }
+
     /// Resets every robot (robot `e` to `seed + e` when seeded) and writes
-    /// the first observations and masks.
+    /// the first observations and masks, every module's (`E * M` rows).
     pub fn reset(&mut self, seed: Option<u64>, obs: &mut [u8], mask: &mut [u8]) {
         if let Some(seed) = seed {
             self.seed_samplers(seed);
         }
         let (m, k) = (self.config.modules(), self.config.observation_bits());
-        let sessions = &mut self.sessions;
-        self.pool.install(|| {
-            sessions
-                .par_iter_mut()
-                .zip(obs.par_chunks_mut(m * k))
-                .zip(mask.par_chunks_mut(m * 9))
-                .enumerate()
-                .with_min_len(CHUNK)
-                .for_each(|(e, ((s, obs), mask))| {
-                    s.reset(seed.map(|seed| seed.wrapping_add(e as u64)));
-                    write_all(s, obs, mask, k);
-                });
+        let items: Vec<_> = obs.chunks_mut(m * k).zip(mask.chunks_mut(m * 9)).collect();
+        self.each(items, |e, s, (obs, mask)| {
+            s.reset(seed.map(|seed| seed.wrapping_add(e as u64)));
+            write_all(s, obs, mask, k);
         });
     }
 
@@ -118,48 +180,24 @@ impl Batch {
     /// at once (Gymnasium's same-step autoreset).
     pub fn step(&mut self, actions: &[Action], out: Outputs<'_>) {
         let (m, k) = (self.config.modules(), self.config.observation_bits());
-        let sessions = &mut self.sessions;
-        let Outputs {
-            obs,
-            mask,
-            reward,
-            terminated,
-            truncated,
-            failed,
-            final_obs,
-        } = out;
-        self.pool.install(|| {
-            sessions
-                .par_iter_mut()
-                .zip(actions.par_chunks(m))
-                .zip(obs.par_chunks_mut(m * k))
-                .zip(mask.par_chunks_mut(m * 9))
-                .zip(reward.par_chunks_mut(m))
-                .zip(terminated.par_chunks_mut(m))
-                .zip(truncated.par_chunks_mut(m))
-                .zip(failed.par_chunks_mut(m))
-                .zip(final_obs.par_chunks_mut(m * k))
-                .with_min_len(CHUNK)
-                .for_each(
-                    |(
-                        (((((((s, actions), obs), mask), reward), terminated), truncated), failed),
-                        final_obs,
-                    )| {
-                        s.step(actions, failed);
-                        reward
-                            .iter_mut()
-                            .zip(s.rewards())
-                            .for_each(|(r, &v)| *r = v as f32);
-                        terminated.iter_mut().for_each(|t| *t = false);
-                        let over = s.is_over();
-                        truncated.iter_mut().for_each(|t| *t = over);
-                        if over {
-                            write_observations(s, final_obs, k);
-                            s.reset(None);
-                        }
-                        write_all(s, obs, mask, k);
-                    },
-                );
+        let items: Vec<_> = out
+            .split(m, m, k)
+            .into_iter()
+            .zip(actions.chunks(m))
+            .collect();
+        self.each(items, |_, s, (r, actions)| {
+            s.step(actions, r.failed);
+            for (v, &paid) in r.reward.iter_mut().zip(s.rewards()) {
+                *v = paid as f32;
+            }
+            r.terminated.fill(false);
+            let over = s.is_over();
+            r.truncated.fill(over);
+            if over {
+                write_observations(s, r.final_obs, k);
+                s.reset(None);
+            }
+            write_all(s, r.obs, r.mask, k);
         });
     }
 
@@ -169,59 +207,35 @@ impl Batch {
     /// are paid when a step ends; a robot whose episode ends is reset.
     pub fn turn(&mut self, actions: &[Action], agent: &mut [u32], out: Outputs<'_>) {
         let (m, k) = (self.config.modules(), self.config.observation_bits());
-        let sessions = &mut self.sessions;
-        let Outputs {
-            obs,
-            mask,
-            reward,
-            terminated,
-            truncated,
-            failed,
-            final_obs,
-        } = out;
-        self.pool.install(|| {
-            sessions
-                .par_iter_mut()
-                .zip(actions.par_iter())
-                .zip(agent.par_iter_mut())
-                .zip(obs.par_chunks_mut(k))
-                .zip(mask.par_chunks_mut(9))
-                .zip(reward.par_chunks_mut(m))
-                .zip(terminated.par_iter_mut())
-                .zip(truncated.par_iter_mut())
-                .zip(failed.par_iter_mut())
-                .zip(final_obs.par_chunks_mut(k))
-                .with_min_len(CHUNK)
-                .for_each(
-                    |(
-                        (
-                            (
-                                ((((((s, &action), agent), obs), mask), reward), terminated),
-                                truncated,
-                            ),
-                            failed,
-                        ),
-                        final_obs,
-                    )| {
-                        let outcome = s.act(action).expect("sessions are reset when over");
-                        *failed = outcome.failed;
-                        let paid = outcome.step_ended;
-                        reward
-                            .iter_mut()
-                            .zip(s.rewards())
-                            .for_each(|(r, &v)| *r = if paid { v as f32 } else { 0.0 });
-                        *terminated = false;
-                        *truncated = s.is_over();
-                        if s.is_over() {
-                            s.write_observation(outcome.module, final_obs);
-                            s.reset(None);
-                        }
-                        let next = s.current().expect("a reset session has a turn");
-                        *agent = next as u32;
-                        s.write_observation(next, obs);
-                        s.write_mask(next, mask);
-                    },
-                );
+        let items: Vec<_> = out
+            .split(1, m, k)
+            .into_iter()
+            .zip(actions)
+            .zip(agent.iter_mut())
+            .collect();
+        self.each(items, |_, s, ((r, &action), agent)| {
+            // Rewards are paid at a step's end; the rows are zeroed on the
+            // turn after, and left alone between.
+            let after_payment = s.at_step_start();
+            let outcome = s.act(action).expect("sessions are reset when over");
+            r.failed[0] = outcome.failed;
+            if outcome.step_ended {
+                for (v, &paid) in r.reward.iter_mut().zip(s.rewards()) {
+                    *v = paid as f32;
+                }
+            } else if after_payment {
+                r.reward.fill(0.0);
+            }
+            r.terminated[0] = false;
+            r.truncated[0] = s.is_over();
+            if s.is_over() {
+                s.write_observation(outcome.module, r.final_obs);
+                s.reset(None);
+            }
+            let next = s.current().expect("a reset session has a turn");
+            *agent = next as u32;
+            s.write_observation(next, r.obs);
+            s.write_mask(next, r.mask);
         });
     }
 
@@ -237,23 +251,21 @@ impl Batch {
         }
     }
 
-    /// A uniformly random action among each row's mask (`mask`, 9 bytes a
-    /// row, as written by the last call), from each robot's own sampler.
+    /// A uniformly random legal action among each row's mask (`mask`, 9
+    /// bytes a row, as written by the last call), from each robot's own
+    /// sampler. Sequential: a row is a few nanoseconds.
     pub fn sample_actions(&mut self, mask: &[u8], actions: &mut [u8]) {
         let rows = actions.len() / self.sessions.len().max(1);
-        let samplers = &mut self.samplers;
-        self.pool.install(|| {
-            samplers
-                .par_iter_mut()
-                .zip(mask.par_chunks(rows * 9))
-                .zip(actions.par_chunks_mut(rows))
-                .with_min_len(CHUNK)
-                .for_each(|((rng, mask), actions)| {
-                    for (row, a) in mask.chunks_exact(9).zip(actions.iter_mut()) {
-                        *a = pick(row, rng);
-                    }
-                });
-        });
+        for ((rng, mask), actions) in self
+            .samplers
+            .iter_mut()
+            .zip(mask.chunks(rows * 9))
+            .zip(actions.chunks_mut(rows))
+        {
+            for (row, a) in mask.chunks_exact(9).zip(actions.iter_mut()) {
+                *a = pick(row, rng);
+            }
+        }
     }
 }
 
