@@ -254,5 +254,85 @@ fn alternating_worlds(worlds: &[(&str, Robot)]) {
     }
 }
 
-criterion_group!(benches, simulation, learning, large, obstacles);
+/// A long run (`docs/adapt.md` A5): windows of 50 steps on one robot that
+/// is never reset, learning after each (centralized and distributed), against
+/// the random controller simulating the same robot for the same steps; then
+/// the ratio, timed alternately window by window.
+fn long_run(c: &mut Criterion) {
+    let episode = Episode::default();
+    let config = LearnConfig::default().resolve().unwrap();
+    let mut group = c.benchmark_group("long-run");
+    group.throughput(Throughput::Elements(MODULES as u64 * episode.steps as u64));
+    let mut rng = stream(2, 0);
+    let mut sim_robot = Robot::block(MODULES).unwrap();
+    group.bench_function(BenchmarkId::new("simulation-random", MODULES), |b| {
+        b.iter(|| simulate_window(&mut sim_robot, &episode, &mut rng))
+    });
+    let mut gaps = Gaps::centralized(initial_policy(&config, &mut rng));
+    let mut robot = Robot::block(MODULES).unwrap();
+    group.bench_function(BenchmarkId::new("gaps-window", MODULES), |b| {
+        b.iter(|| learning_window(&mut gaps, &mut robot, &episode, &mut rng))
+    });
+    let policies = (0..MODULES)
+        .map(|_| initial_policy(&config, &mut rng))
+        .collect();
+    let mut distributed = Gaps::distributed(policies);
+    let mut robot = Robot::block(MODULES).unwrap();
+    group.bench_function(BenchmarkId::new("gaps-distributed-window", MODULES), |b| {
+        b.iter(|| learning_window(&mut distributed, &mut robot, &episode, &mut rng))
+    });
+    group.finish();
+    for (name, mut gaps) in [
+        (
+            "gaps-window",
+            Gaps::centralized(initial_policy(&config, &mut rng)),
+        ),
+        (
+            "gaps-distributed-window",
+            Gaps::distributed(
+                (0..MODULES)
+                    .map(|_| initial_policy(&config, &mut rng))
+                    .collect(),
+            ),
+        ),
+    ] {
+        let (mut sim_robot, mut robot) = (
+            Robot::block(MODULES).unwrap(),
+            Robot::block(MODULES).unwrap(),
+        );
+        let mut ratios: Vec<f64> = (0..5)
+            .map(|_| {
+                let (mut sim, mut learn) = (Duration::ZERO, Duration::ZERO);
+                for _ in 0..2_000 {
+                    let t = Instant::now();
+                    black_box(simulate_window(&mut sim_robot, &episode, &mut rng));
+                    sim += t.elapsed();
+                    let t = Instant::now();
+                    black_box(learning_window(&mut gaps, &mut robot, &episode, &mut rng));
+                    learn += t.elapsed();
+                }
+                learn.as_secs_f64() / sim.as_secs_f64()
+            })
+            .collect();
+        ratios.sort_by(f64::total_cmp);
+        println!(
+            "long-run/{name} over long-run/simulation-random, alternating \
+             window by window: {:.2}x (median of 5 blocks; {:.2}-{:.2})",
+            ratios[2], ratios[0], ratios[4]
+        );
+    }
+}
+
+#[inline(never)]
+fn simulate_window(robot: &mut Robot, episode: &Episode, rng: &mut SimRng) -> f64 {
+    episode.run(robot, &mut Uniform, rng, &mut ()).reward()
+}
+
+/// A long run's window: learn in place at the paper's early rates.
+#[inline(never)]
+fn learning_window(gaps: &mut Gaps, robot: &mut Robot, episode: &Episode, rng: &mut SimRng) -> f64 {
+    gaps.learn_in_place(robot, episode, 0.01, 1.0, rng).robot
+}
+
+criterion_group!(benches, simulation, learning, large, obstacles, long_run);
 criterion_main!(benches);

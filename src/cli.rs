@@ -52,6 +52,9 @@ pub enum Command {
     World(WorldCommandArgs),
     /// Write a learned policy, and one module's GAPS learner, as C99 for the robot's microcontroller.
     Export(ExportArgs),
+    /// Learn through changes (modules that fail, leave or join; terrain and
+    /// task that change): keep learning, freeze, or start over (docs/adapt.md).
+    Adapt(AdaptArgs),
 }
 
 /// The world and the task (docs/worlds.md).
@@ -293,6 +296,31 @@ pub struct SweepArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct AdaptArgs {
+    /// A TOML config: a learning config (as for `srmr train`) with an
+    /// `[adapt]` table and `[[change]]` tables (docs/adapt.md).
+    pub config: PathBuf,
+    /// Override a learning config key, e.g. `--set episodes=4000`.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Seed of the keep and freeze arms (scratch arms mix in the change).
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    pub seed: u64,
+    /// Output directory: adapt.json, adapt.md, curves.svg.
+    #[arg(long, value_name = "DIR", default_value = "adapt")]
+    pub out: PathBuf,
+    /// Arms run in parallel, at most 256 [default: the number of cores].
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Check the config and its changes, print the plan, and learn nothing.
+    #[arg(long)]
+    pub check: bool,
 }
 
 #[derive(Args, Debug)]

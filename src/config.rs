@@ -9,13 +9,67 @@ use toml::{Table, Value};
 /// The config file (if any) with `overrides` (`key=value`, TOML values;
 /// a bare word is taken as a string) applied on top.
 pub fn load(path: Option<&Path>, overrides: &[(String, String)]) -> Result<LearnConfig> {
-    let (name, text) = match path {
+    let (name, text) = read(path)?;
+    load_text(path, &name, &text, overrides)
+}
+
+fn read(path: Option<&Path>) -> Result<(String, String)> {
+    Ok(match path {
         Some(p) => (
             p.display().to_string(),
             srmr_lattice::InputError::read(p, srmr_lattice::limits::MAX_TEXT_BYTES)?,
         ),
         None => ("(no config file)".to_string(), String::new()),
-    };
+    })
+}
+
+/// A config file with tables of its own besides the learning config's
+/// (`[adapt]`, `[[change]]`): the learning config as [`load`] reads it,
+/// and the text of those tables alone, each part keeping the file's line
+/// numbers (the other lines blank).
+pub fn load_with_sections(
+    path: &Path,
+    overrides: &[(String, String)],
+    sections: &[&str],
+) -> Result<(LearnConfig, String)> {
+    let (name, text) = read(Some(path))?;
+    toml::from_str::<Table>(&text).map_err(|e| located(&name, &text, &e))?;
+    let (mut learn, mut own) = (String::new(), String::new());
+    let mut inside = false;
+    for line in text.lines() {
+        let t = line.trim();
+        if t.starts_with('[') {
+            let header = t
+                .trim_start_matches('[')
+                .split(']')
+                .next()
+                .unwrap_or("")
+                .trim();
+            inside = sections.contains(&header.split('.').next().unwrap_or(""));
+        }
+        let (to, blank) = if inside {
+            (&mut own, &mut learn)
+        } else {
+            (&mut learn, &mut own)
+        };
+        to.push_str(line);
+        to.push('\n');
+        blank.push('\n');
+    }
+    let stripped: Table = toml::from_str(&learn).map_err(|e| located(&name, &learn, &e))?;
+    if let Some(s) = sections.iter().find(|s| stripped.contains_key(**s)) {
+        bail!("{name}: write `{s}` as a table (`[{s}]` or `[[{s}]]` on a line of its own)");
+    }
+    Ok((load_text(Some(path), &name, &learn, overrides)?, own))
+}
+
+fn load_text(
+    path: Option<&Path>,
+    name: &str,
+    text: &str,
+    overrides: &[(String, String)],
+) -> Result<LearnConfig> {
+    let (name, text) = (name.to_string(), text.to_string());
     // The file alone first, so that its errors carry its line numbers.
     let mut table: Table = toml::from_str(&text).map_err(|e| located(&name, &text, &e))?;
     let names_file = |t: &Table, key: &str| t.get(key).and_then(|w| w.get("file")).is_some();
@@ -90,8 +144,20 @@ fn set(table: &mut Table, key: &str, value: Value) {
     }
 }
 
+/// `--set KEY=VALUE` arguments as (key, value) pairs.
+pub fn sets(args: &[String]) -> Result<Vec<(String, String)>> {
+    args.iter()
+        .map(|s| {
+            let (k, v) = s
+                .split_once('=')
+                .ok_or_else(|| anyhow!("--set {s}: expected KEY=VALUE"))?;
+            Ok((k.trim().to_string(), v.trim().to_string()))
+        })
+        .collect()
+}
+
 /// `file:line: message (key `k`)` for a TOML error with a span.
-fn located(name: &str, text: &str, e: &toml::de::Error) -> anyhow::Error {
+pub fn located(name: &str, text: &str, e: &toml::de::Error) -> anyhow::Error {
     let line = e.span().map_or(1, |s| {
         text[..s.start.min(text.len())].matches('\n').count() + 1
     });

@@ -10,6 +10,7 @@
 //! assert!(String::from_utf8(out).unwrap().starts_with("reward"));
 //! ```
 
+mod adapt;
 mod cli;
 mod config;
 mod controller;
@@ -64,6 +65,7 @@ where
         cli::Command::Sweep(args) => sweep::run(args, out),
         cli::Command::World(args) => world::run(args, out),
         cli::Command::Export(args) => export::run(args, out),
+        cli::Command::Adapt(args) => adapt::run(args, out),
     };
     match result.and_then(|()| out.flush().map_err(anyhow::Error::from)) {
         Ok(()) => 0,

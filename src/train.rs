@@ -11,13 +11,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 pub fn run(args: &TrainArgs, out: &mut dyn Write) -> Result<()> {
-    let mut overrides = Vec::new();
-    for s in &args.set {
-        let (k, v) = s
-            .split_once('=')
-            .ok_or_else(|| anyhow!("--set {s}: expected KEY=VALUE"))?;
-        overrides.push((k.trim().to_string(), v.trim().to_string()));
-    }
+    let mut overrides = crate::config::sets(&args.set)?;
     let flags = [
         ("learner", args.learner.as_ref().map(|v| format!("{v:?}"))),
         ("mode", args.mode.as_ref().map(|v| format!("{v:?}"))),

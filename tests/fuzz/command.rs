@@ -68,6 +68,7 @@ pub enum Kind {
     Rules,
     Config,
     Policy,
+    Adapt,
 }
 
 /// Whole numbers that are small and valid, zero, past `limit`, and not
@@ -97,6 +98,7 @@ fn input(kind: Kind) -> impl Strategy<Value = Arg> {
         Kind::Rules => seeds().rules.len(),
         Kind::Config => seeds().configs.len(),
         Kind::Policy => seeds().policies.len(),
+        Kind::Adapt => seeds().adapts.len(),
     };
     prop_oneof![
         8 => (0..seeds, prop::collection::vec(edit(), 0..3)).prop_map(move |(k, e)| Arg::Input(kind, k, e)),
@@ -392,6 +394,40 @@ pub fn command_line() -> impl Strategy<Value = Vec<Arg>> {
             ]
             .concat()
         });
+    let adapt = (
+        input(Kind::Adapt),
+        prop_oneof![
+            Just(Arg::Output("adapt")),
+            Just(Arg::Output("out.json")),
+            Just(Arg::Folder),
+            Just(Arg::Missing)
+        ],
+        some_of(vec![
+            flag("--threads", count(2, srmr::MAX_THREADS as u64)).boxed(),
+            flag(
+                "--seed",
+                text_arg(&[
+                    "0",
+                    "7",
+                    "18446744073709551615",
+                    "18446744073709551616",
+                    "-1",
+                    "x",
+                ]),
+            )
+            .boxed(),
+            flag("--set", override_flag(cheap_numbers()).prop_map(Arg::Text)).boxed(),
+            Just(vec![Arg::Text("--check".into())]).boxed(),
+        ]),
+    )
+        .prop_map(|(c, out, a)| {
+            [
+                vec![Arg::Text("adapt".into()), c, Arg::Text("--quiet".into())],
+                vec![Arg::Text("--out".into()), out],
+                a,
+            ]
+            .concat()
+        });
     let odd = prop_oneof![
         Just(vec![Arg::Text("--help".into())]),
         Just(vec![Arg::Text("--version".into())]),
@@ -410,6 +446,7 @@ pub fn command_line() -> impl Strategy<Value = Vec<Arg>> {
         1 => sweep,
         1 => report,
         1 => export,
+        2 => adapt,
         1 => odd,
     ]
 }
@@ -443,6 +480,7 @@ pub fn materialize(args: &[Arg], dir: &Path, s: &Seeds) -> Vec<String> {
                     Kind::Rules => (&s.rules, "rules"),
                     Kind::Config => (&s.configs, "toml"),
                     Kind::Policy => (&s.policies, "json"),
+                    Kind::Adapt => (&s.adapts, "toml"),
                 };
                 made += 1;
                 let p = dir.join(format!("input{made}.{ext}"));

@@ -14,6 +14,8 @@ pub struct Seeds {
     pub rules: Vec<Vec<u8>>,
     pub configs: Vec<Vec<u8>>,
     pub policies: Vec<Vec<u8>>,
+    /// `srmr adapt` configs.
+    pub adapts: Vec<Vec<u8>>,
     pub experiments: Vec<Vec<u8>>,
     pub tunings: Vec<Vec<u8>>,
     pub paper: Vec<Vec<u8>>,
@@ -100,7 +102,13 @@ fn make_seeds() -> Seeds {
         b"mode = \"distributed\"\nprescreen = true\nsupport = \"multi-hop\"\nepisodes = 3\nmodules = 5\n[beta]\nstart = 1.0\nend = 3.0\nepisodes = 7000\n".to_vec(),
         b"incremental = \"by-side\"\nmodules = 9\nepisodes = 2\nstage_episodes = 1\npartial_policy = true\npartial_strength = 5.0\ninit = \"zeros\"\n".to_vec(),
     ];
+    let adapts = vec![
+        b"modules = 4\nepisodes = 8\nsteps = 5\n[adapt]\nsmooth = 2\n[[change]]\nepisode = 4\nfail = 1\n".to_vec(),
+        b"mode = \"distributed\"\nmodules = 6\nepisodes = 9\nsteps = 4\n[adapt]\nsmooth = 3\n[[change]]\nepisode = 3\nadd = [[0, 2]]\n[[change]]\nepisode = 6\nremove = [6]\n".to_vec(),
+        b"modules = 4\nepisodes = 6\nsteps = 4\n[adapt]\nregime = \"long-run\"\noffline = 3\nsmooth = 2\n[[change]]\nstep = 8\nterrain = \"step:height=1\"\n[[change]]\nstep = 16\ntask = \"goal:x=-3,y=0\"\n".to_vec(),
+    ];
     Seeds {
+        adapts,
         shapes: read_all(&root().join("tests/shapes"), "shape"),
         rules: vec![std::fs::read(root().join("crates/control/rules/hand.rules")).unwrap()],
         configs,

@@ -61,6 +61,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             series("hand-designed policy", 3, 1.0, |_| 4.4),
             series("Sarsa", 4, 1.5, |f| 1.6 * f.powf(0.7)),
         ],
+        marks: vec![(1_500.0, "ramp ends".into())],
     };
     let falling = CurveFigure {
         title: "20 modules, synthetic (falling)".into(),

@@ -37,6 +37,9 @@ pub struct CurveFigure {
     pub y_label: String,
     /// Drawn in order: the first series is the first colour, solid, circles.
     pub series: Vec<Series>,
+    /// Vertical dashed lines at `x`, labelled at the top (a change during
+    /// a trial, say).
+    pub marks: Vec<(f64, String)>,
 }
 
 /// One learning curve.
@@ -229,7 +232,8 @@ impl Plan {
             let b = s.error_bars.iter().filter(|b| b.1.is_finite()).map(|b| b.0);
             p.chain(b)
         });
-        let (x_lo, x_hi) = finite_range(xs).unwrap_or((0.0, 1.0));
+        let marks = fig.marks.iter().map(|m| m.0).filter(|x| x.is_finite());
+        let (x_lo, x_hi) = finite_range(xs.chain(marks)).unwrap_or((0.0, 1.0));
         let ys = fig.series.iter().flat_map(|s| {
             let p = s.points.iter().filter(|p| p.0.is_finite()).map(|p| p.1);
             let b = s
@@ -333,6 +337,22 @@ impl Plan {
         let err = DrawError::backend;
         root.fill(&style.background).map_err(err)?;
         self.grid_and_axes(root, fig, style)?;
+        let label = font::text(self.em_small, style.text, Pos::new(HPos::Left, VPos::Top));
+        for (x, name) in fig.marks.iter().filter(|m| m.0.is_finite()) {
+            let px = self.x.px(*x);
+            let line = [(px, self.top), (px, self.bottom)];
+            for dash in dashes(&line, &[4.0, 4.0]) {
+                let path: Vec<(i32, i32)> = dash.iter().map(|&p| round(p)).collect();
+                root.draw(&PathElement::new(path, AXIS.stroke_width(1)))
+                    .map_err(err)?;
+            }
+            root.draw(&Text::new(
+                name.clone(),
+                round((px + 3.0, self.top + 2.0)),
+                label.clone(),
+            ))
+            .map_err(err)?;
+        }
 
         let mut drawn: Vec<(f64, f64)> = Vec::new();
         for (i, s) in fig.series.iter().enumerate() {
@@ -787,7 +807,17 @@ mod tests {
             x_label: "episode".into(),
             y_label: "reward (mean displacement, cells)".into(),
             series,
+            marks: Vec::new(),
         }
+    }
+
+    #[test]
+    fn marks_are_labelled_dashed_lines_that_widen_the_x_range() {
+        let mut fig = figure(1);
+        fig.marks = vec![(12_000.0, "change".into())];
+        let svg = learning_curves_svg(&fig, &Style::default()).unwrap();
+        assert!(texts(&svg).contains(&"change"));
+        assert!(texts(&svg).contains(&"12500"), "{:?}", texts(&svg));
     }
 
     fn texts(svg: &str) -> Vec<&str> {

@@ -28,7 +28,11 @@
 //! ```
 //!
 //! A condition may instead name a `controller` (`hand`, `random`): it is
-//! tested, not trained. `[[sweep]]` tables sweep config keys over
+//! tested, not trained. One with an `arm` (`keep`, `freeze`, `scratch`),
+//! `[adapt]` settings and `change` tables is an adaptation trial
+//! (`docs/adapt.md`) reporting that arm, the freeze and scratch arms forked
+//! at the first change; its comparisons take the measures as metrics
+//! (`regain`, `last`, `drop`, ...). `[[sweep]]` tables sweep config keys over
 //! conditions ([`crate::sensitivity`]); `tuning.toml` beside the experiments
 //! gives every experiment a tuned copy of its conditions ([`crate::tuning`]).
 
@@ -36,8 +40,9 @@ use crate::sensitivity::{self, Sweep, SweepFile};
 use crate::tuning::Tuning;
 use serde::{Deserialize, Serialize};
 use srmr_lattice::limits::{MAX_MODULES, MAX_STEPS};
+use srmr_lattice::ChangeSpec;
 use srmr_lattice::{InputError, TaskSpec, Terrain, TurnOrder, World};
-use srmr_learn::{LearnConfig, MAX_RUNS};
+use srmr_learn::{AdaptPlan, AdaptSettings, ArmKind, LearnConfig, MAX_RUNS};
 use std::path::Path;
 use toml::{Table, Value};
 
@@ -186,7 +191,7 @@ impl Test {
             };
         }
         let steps = match (self.steps, subject) {
-            (0, Subject::Learn(c)) => c.steps,
+            (0, Subject::Learn(c)) | (0, Subject::Adapt(AdaptSubject { config: c, .. })) => c.steps,
             (0, Subject::Controller { .. }) => 50,
             (s, _) => s,
         };
@@ -251,12 +256,32 @@ pub enum Claim {
     Same,
 }
 
+/// An adaptation trial (`docs/adapt.md`) and the arm a condition reports.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdaptSubject {
+    pub config: LearnConfig,
+    pub adapt: AdaptSettings,
+    pub change: Vec<ChangeSpec>,
+    /// Freeze and scratch fork at the first change.
+    pub arm: ArmKind,
+}
+
+/// The measures an adaptation condition's comparisons may take as metrics
+/// (`docs/adapt.md` A6; `regained` is 1 when the arm regained, else 0, and
+/// a `regain` never made counts as the span's length).
+pub const ADAPT_METRICS: [&str; 7] = [
+    "regain", "regained", "last", "before", "after", "drop", "fresh",
+];
+
 /// What a condition runs.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub enum Subject {
     /// A learning trial with this config.
     Learn(LearnConfig),
+    /// An adaptation trial's arm.
+    Adapt(AdaptSubject),
     /// A shipped controller on `modules` modules, in a world and task
     /// (left out of files when the paper's).
     Controller {
@@ -275,6 +300,7 @@ impl Subject {
     pub fn world(&self) -> World {
         match self {
             Subject::Learn(config) => config.world(),
+            Subject::Adapt(a) => a.config.world(),
             Subject::Controller { world, .. } => {
                 self.world_in(world).expect("checked with the catalogue")
             }
@@ -284,7 +310,9 @@ impl Subject {
     /// The subject's start block and task among `terrain`.
     pub fn world_in(&self, terrain: &Terrain) -> Result<World, srmr_lattice::KeyError> {
         let (modules, task) = match self {
-            Subject::Learn(c) => (c.modules, &c.task),
+            Subject::Learn(c) | Subject::Adapt(AdaptSubject { config: c, .. }) => {
+                (c.modules, &c.task)
+            }
             Subject::Controller { modules, task, .. } => (*modules, task),
         };
         World::new(terrain, task, srmr_lattice::block_cells(modules))
@@ -459,6 +487,7 @@ impl Experiment {
             } else {
                 let mut merged = raw.base.clone();
                 merged.extend(table);
+                let adapt = ["arm", "adapt", "change"].map(|k| merged.remove(k));
                 srmr_learn::complete_schedules(&mut merged);
                 let mut config: LearnConfig =
                     Value::Table(merged)
@@ -466,11 +495,18 @@ impl Experiment {
                         .map_err(|e: toml::de::Error| {
                             at(&name, format!("condition `{name}`: {}", e.message().trim()))
                         })?;
+                let unscaled = config.clone();
                 apply_scale(&mut config, &mut trials, raw.quick, scale);
                 let config = config
                     .resolve()
                     .map_err(|e| at(&e.key, format!("condition `{name}`: {e}")))?;
-                Subject::Learn(config)
+                match adapt {
+                    [None, None, None] => Subject::Learn(config),
+                    [arm, settings, change] => Subject::Adapt(
+                        adapt_subject(config, &unscaled, arm, settings, change)
+                            .map_err(|(key, e)| at(&key, format!("condition `{name}`: {e}")))?,
+                    ),
+                }
             };
             if !paper.is_empty() && paper.len() != tests.len() {
                 return Err(at(
@@ -547,7 +583,22 @@ impl Experiment {
             }
         }
         for c in &experiment.compare {
-            if !["reward", "learning", "early"].contains(&c.metric.as_str()) {
+            let adapting = [&c.a, &c.b].iter().all(|side| {
+                experiment
+                    .condition(side)
+                    .is_some_and(|c| matches!(c.subject, Subject::Adapt(_)))
+            });
+            let metric = c.metric.as_str();
+            if adapting && !ADAPT_METRICS.contains(&metric) && metric != "learning" {
+                return Err(at(
+                    "metric",
+                    format!(
+                        "`metric` of adaptation conditions is learning or one of {}, not `{metric}`",
+                        ADAPT_METRICS.join(", ")
+                    ),
+                ));
+            }
+            if !adapting && !["reward", "learning", "early"].contains(&metric) {
                 return Err(at(
                     "metric",
                     format!("`metric` is reward, learning or early, not `{}`", c.metric),
@@ -624,6 +675,73 @@ impl Experiment {
         }
         panels
     }
+}
+
+/// An adaptation condition's subject from its `arm`, `adapt` and `change`
+/// values, checked by planning it; change times, `smooth` and `offline`
+/// scaled as `apply_scale` scaled the episodes (and a long run's windows).
+fn adapt_subject(
+    config: LearnConfig,
+    unscaled: &LearnConfig,
+    arm: Option<Value>,
+    settings: Option<Value>,
+    change: Option<Value>,
+) -> Result<AdaptSubject, (String, String)> {
+    let bad = |key: &str, e: String| (key.to_string(), e);
+    let arm: ArmKind = arm
+        .ok_or_else(|| {
+            bad(
+                "arm",
+                "an adaptation condition names its `arm` (keep, freeze or scratch)".into(),
+            )
+        })?
+        .try_into()
+        .map_err(|e: toml::de::Error| bad("arm", format!("`arm`: {}", e.message().trim())))?;
+    let mut adapt: AdaptSettings = match settings {
+        Some(v) => v.try_into().map_err(|e: toml::de::Error| {
+            bad("adapt", format!("`adapt`: {}", e.message().trim()))
+        })?,
+        None => AdaptSettings::default(),
+    };
+    let mut change: Vec<ChangeSpec> = match change {
+        Some(v) => v.try_into().map_err(|e: toml::de::Error| {
+            bad("change", format!("`change`: {}", e.message().trim()))
+        })?,
+        None => Vec::new(),
+    };
+    if change.is_empty() {
+        return Err(bad(
+            "change",
+            "an adaptation condition needs at least one `change`".into(),
+        ));
+    }
+    if adapt.policy.is_some() {
+        return Err(bad(
+            "adapt",
+            "the catalogue learns offline (`adapt.offline`) rather than reading a policy file"
+                .into(),
+        ));
+    }
+    let ratio = config.episodes as f64 / unscaled.episodes.max(1) as f64;
+    if ratio != 1.0 || config.steps != unscaled.steps {
+        let scaled = |v: u64| ((v as f64 * ratio).round() as u64).max(1);
+        adapt.smooth = scaled(adapt.smooth);
+        adapt.offline = (adapt.offline as f64 * ratio).round() as u64;
+        for c in &mut change {
+            c.episode = c.episode.map(scaled);
+            c.step = c
+                .step
+                .map(|t| scaled(t / unscaled.steps as u64) * config.steps as u64);
+        }
+    }
+    AdaptPlan::new(config.clone(), adapt.clone(), &change, &config.world(), 0)
+        .map_err(|e| bad(&e.key, e.to_string()))?;
+    Ok(AdaptSubject {
+        config,
+        adapt,
+        change,
+        arm,
+    })
 }
 
 pub(crate) fn apply_scale(
@@ -761,8 +879,80 @@ prescreen = true
     fn learn(c: &Condition) -> &LearnConfig {
         match &c.subject {
             Subject::Learn(config) => config,
-            Subject::Controller { .. } => panic!("a learning condition"),
+            _ => panic!("a learning condition"),
         }
+    }
+
+    const ADAPT: &str = r#"
+id = "a"
+title = "t"
+paper = "p"
+[base]
+episodes = 10000
+adapt = { smooth = 200 }
+change = [{ episode = 5000, fail = 3 }]
+[[conditions]]
+name = "keep"
+arm = "keep"
+[[conditions]]
+name = "scratch"
+arm = "scratch"
+[[conditions]]
+name = "long"
+arm = "freeze"
+episodes = 4000
+adapt = { regime = "long-run", smooth = 200 }
+change = [{ step = 100000, fail = 3 }]
+[[compare]]
+a = "scratch"
+b = "keep"
+metric = "regain"
+claim = "greater"
+source = "hypothesis"
+"#;
+
+    #[test]
+    fn adaptation_arms_scale_their_changes_and_share_a_seed() {
+        let arm = |e: &Experiment, i: usize| match &e.conditions[i].subject {
+            Subject::Adapt(a) => a.clone(),
+            _ => panic!("an adaptation condition"),
+        };
+        let tiny = Experiment::parse(ADAPT, "a.toml", Scale::Tiny).unwrap();
+        let a = arm(&tiny, 0);
+        assert_eq!(
+            (a.config.episodes, a.change[0].episode, a.adapt.smooth),
+            (30, Some(15), 1)
+        );
+        let long = arm(&tiny, 2);
+        assert_eq!(
+            long.change[0].step,
+            Some(20 * 15),
+            "window 15 of 30, of 20 steps"
+        );
+        let paper = Experiment::parse(ADAPT, "a.toml", Scale::Paper).unwrap();
+        assert_eq!(arm(&paper, 1).change[0].episode, Some(5000));
+        let jobs: Vec<crate::Job> = (0..2)
+            .map(|i| crate::Job::of(&paper, &paper.conditions[i], 4))
+            .collect();
+        assert_ne!(jobs[0].key, jobs[1].key);
+        assert_eq!(
+            jobs[0].seed(),
+            jobs[1].seed(),
+            "the arms of trial 4 fork from one run"
+        );
+        assert!(jobs[0].tests.is_empty());
+        let bad = |from: &str, to: &str| {
+            Experiment::parse(&ADAPT.replace(from, to), "a.toml", Scale::Paper)
+                .unwrap_err()
+                .to_string()
+        };
+        assert!(bad("arm = \"scratch\"", "arm = \"maybe\"").contains("`arm`"));
+        assert!(bad("metric = \"regain\"", "metric = \"reward\"").contains("regain"));
+        assert!(bad(
+            "fail = 3 }]\n[[conditions]]\nname = \"keep\"",
+            "fail = 16 }]\n[[conditions]]\nname = \"keep\""
+        )
+        .contains("cannot fail 16"));
     }
 
     #[test]

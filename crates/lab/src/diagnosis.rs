@@ -275,6 +275,7 @@ pub(crate) fn sweeps(
             x_label,
             y_label: "learning reward, last 1,000 episodes (mean ± SE)".into(),
             series,
+            marks: Vec::new(),
         };
         let style = Style::default();
         let stem = format!("{}-sweep-{}", e.id, k + 1);

@@ -36,6 +36,8 @@ pub(crate) fn films(dir: &Path, e: &Experiment, loaded: &[Loaded]) -> Result<Str
                 let actor = builtin(name).map_or(Actor::Random(Uniform), Actor::Rules);
                 (actor, format!("the `{name}` controller"))
             }
+            // Arms keep no policy (their curves tell their story).
+            Subject::Adapt(_) => continue,
         };
         for test in &e.tests {
             let t = test.for_subject(subject);

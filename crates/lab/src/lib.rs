@@ -11,9 +11,12 @@
 //! - [`report::write`] builds `report.md` and its figures from whatever
 //!   trials are present, skipping (and naming) trial files that are not
 //!   their trial.
+//! - [`adapt::run`]: an adaptation trial's three arms (keep learning,
+//!   freeze, from scratch) and their measures (`docs/adapt.md`).
 //! - [`files`]: outputs written atomically, all at once, and abandoned
 //!   cleanly on Ctrl-C.
 
+pub mod adapt;
 pub mod catalogue;
 mod diagnosis;
 pub mod files;

@@ -96,7 +96,7 @@ impl Loaded<'_> {
     /// vary between trials) the rewards of its test runs.
     pub fn reward_sample(&self, test: &Test) -> Vec<f64> {
         match self.condition.subject {
-            Subject::Learn(_) => self.reward(test),
+            Subject::Learn(_) | Subject::Adapt(_) => self.reward(test),
             Subject::Controller { .. } => {
                 let key = test.for_subject(&self.condition.subject).key();
                 self.records
@@ -107,6 +107,14 @@ impl Loaded<'_> {
                     .collect()
             }
         }
+    }
+
+    /// An adaptation measure per trial (`crate::catalogue::ADAPT_METRICS`).
+    pub fn measure(&self, name: &str) -> Vec<f64> {
+        self.records
+            .iter()
+            .filter_map(|r| r.measures.get(name).copied())
+            .collect()
     }
 
     /// Mean learning reward over each trial's last 1,000 episodes.
@@ -410,16 +418,28 @@ fn experiment_section(
             }
         }
     }
+    if loaded
+        .iter()
+        .any(|l| matches!(l.condition.subject, Subject::Adapt(_)))
+    {
+        out += &adaptation_table(loaded);
+    }
     // The table of test results, beside the paper's numbers (the second
     // part's: beside the task's success measure).
+    let tested: Vec<&Loaded> = loaded
+        .iter()
+        .filter(|l| !matches!(l.condition.subject, Subject::Adapt(_)))
+        .collect();
     let tasks = e.part == Part::Beyond;
     let (first, last) = if tasks {
         (" success |", "")
     } else {
         ("", " paper |")
     };
-    let _ = writeln!(out, "| condition | trials | test | test reward |{first} stuck (of 10 runs) | stuck, shape (of 10) | frozen (of 10 runs) |{last}\n|---|---|---|---|---|---|---|---|");
-    for (k, l) in loaded.iter().enumerate() {
+    if !tested.is_empty() {
+        let _ = writeln!(out, "| condition | trials | test | test reward |{first} stuck (of 10 runs) | stuck, shape (of 10) | frozen (of 10 runs) |{last}\n|---|---|---|---|---|---|---|---|");
+    }
+    for (k, l) in tested.iter().enumerate() {
         for (ti, test) in e.tests.iter().enumerate() {
             let t = test.for_subject(&l.condition.subject);
             let seed = 1000 + k as u64 * 10 + ti as u64;
@@ -519,6 +539,7 @@ pub(crate) fn compare_check(
     let metric = |l: &Loaded| match c.metric.as_str() {
         "learning" => l.learning(),
         "early" => l.early(),
+        m if crate::catalogue::ADAPT_METRICS.contains(&m) => l.measure(m),
         _ => l.reward_sample(first),
     };
     let (va, vb) = (metric(a), metric(b));
@@ -537,6 +558,7 @@ pub(crate) fn compare_check(
     let what = match c.metric.as_str() {
         "learning" => "learning reward, last 1,000 episodes".to_string(),
         "early" => "learning reward, first quarter of the episodes".to_string(),
+        m if crate::catalogue::ADAPT_METRICS.contains(&m) => format!("`{m}` at the first change"),
         _ if c.test.is_some() => format!("test reward, {}", first.name),
         _ => "test reward".to_string(),
     };
@@ -645,6 +667,54 @@ pub(crate) fn figure(
     Ok(Some(name))
 }
 
+/// The adaptation arms' measures at their first change (`docs/adapt.md`
+/// A6), mean ± SE [95% CI] over trials.
+fn adaptation_table(loaded: &[Loaded]) -> String {
+    let mut out = String::from("| arm | trials | regain (episodes; never: the span) | regained (of 1) | final level | before | after | drop | fresh |\n|---|---|---|---|---|---|---|---|---|\n");
+    for (k, l) in loaded.iter().enumerate() {
+        if !matches!(l.condition.subject, Subject::Adapt(_)) {
+            continue;
+        }
+        let seed = 5000 + 10 * k as u64;
+        let cells: Vec<String> = [
+            "regain", "regained", "last", "before", "after", "drop", "fresh",
+        ]
+        .iter()
+        .zip(seed..)
+        .map(|(m, s)| {
+            let v = l.measure(m);
+            if v.is_empty() {
+                "–".into()
+            } else {
+                summary(&v, s)
+            }
+        })
+        .collect();
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} |",
+            label(l.condition),
+            l.records.len(),
+            cells.join(" | ")
+        );
+    }
+    out.push('\n');
+    out
+}
+
+/// Where an adaptation panel's first change is, in episodes.
+fn first_change(l: &Loaded) -> Option<(f64, String)> {
+    let Subject::Adapt(a) = &l.condition.subject else {
+        return None;
+    };
+    let c = a
+        .change
+        .iter()
+        .min_by_key(|c| c.episode.or(c.step.map(|t| t / a.config.steps as u64)))?;
+    let at = c.episode.or(c.step.map(|t| t / a.config.steps as u64))?;
+    Some((at as f64, "change".into()))
+}
+
 fn curves(e: &Experiment, loaded: &[Loaded], panel: &str) -> Option<CurveFigure> {
     let mut series = Vec::new();
     for l in loaded.iter().filter(|l| l.condition.panel == panel) {
@@ -694,6 +764,12 @@ fn curves(e: &Experiment, loaded: &[Loaded], panel: &str) -> Option<CurveFigure>
         x_label: "episode".into(),
         y_label: "reward (mean displacement, cells)".into(),
         series,
+        marks: loaded
+            .iter()
+            .filter(|l| l.condition.panel == panel)
+            .find_map(first_change)
+            .into_iter()
+            .collect(),
     })
 }
 

@@ -54,6 +54,10 @@ pub struct TrialRecord {
     /// Test runs per test protocol key.
     pub tests: BTreeMap<String, Vec<TestRun>>,
     pub policy: Option<PolicyFile>,
+    /// An adaptation arm's measures at the first change (`docs/adapt.md`
+    /// A6); empty for other trials.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub measures: BTreeMap<String, f64>,
     /// Not part of the results: differs between runs.
     pub wall_seconds: f64,
 }

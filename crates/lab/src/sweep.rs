@@ -5,7 +5,7 @@
 //! its trials. A trial's seed comes from that identity, so results do not
 //! depend on which experiments are run, in what order, or on how many threads.
 
-use crate::catalogue::{Condition, Experiment, Subject, Test};
+use crate::catalogue::{AdaptSubject, Condition, Experiment, Subject, Test};
 use crate::store::{
     fnv1a, read_trial, trial_path, write_atomic, StoreError, TrialProblem, TrialRecord, VERSION,
 };
@@ -38,8 +38,12 @@ impl Job {
             key: subject_key(&c.subject),
             trial,
             subject: c.subject.clone(),
-            tests: e.tests.iter().map(|t| t.for_subject(&c.subject)).collect(),
-            keep_policy: e.keep_policies && !c.derived,
+            // An adaptation arm is measured by its curve, not tested.
+            tests: match c.subject {
+                Subject::Adapt(_) => Vec::new(),
+                _ => e.tests.iter().map(|t| t.for_subject(&c.subject)).collect(),
+            },
+            keep_policy: e.keep_policies && !c.derived && !matches!(c.subject, Subject::Adapt(_)),
         }
     }
 
@@ -55,8 +59,25 @@ impl Job {
         }
     }
 
+    /// The trial's seed, from its key and index. The arms of an adaptation
+    /// trial share the keep arm's, so that trial `i` of every arm forks
+    /// from one run.
     pub fn seed(&self) -> u64 {
-        fnv1a(format!("{}/{}", self.key, self.trial).as_bytes())
+        let key = match &self.subject {
+            Subject::Adapt(a) if a.arm != srmr_learn::ArmKind::Keep => {
+                let keep = Subject::Adapt(AdaptSubject {
+                    arm: srmr_learn::ArmKind::Keep,
+                    ..a.clone()
+                });
+                let own = subject_key(&keep);
+                match self.key.strip_prefix("pilot-") {
+                    Some(_) => format!("pilot-{own}"),
+                    None => own,
+                }
+            }
+            _ => self.key.clone(),
+        };
+        fnv1a(format!("{key}/{}", self.trial).as_bytes())
     }
 
     /// Module-steps of learning, a rough measure of the time the job takes
@@ -68,6 +89,25 @@ impl Job {
                 let steps = stages
                     .saturating_mul(c.stage_episodes)
                     .saturating_add((c.modules as u64).saturating_mul(c.episodes))
+                    .saturating_mul(c.steps as u64);
+                match c.mode {
+                    Mode::Distributed => steps.saturating_mul(3) / 2,
+                    Mode::Centralized => steps,
+                }
+            }
+            Subject::Adapt(a) => {
+                let c = &a.config;
+                let arms = if a.arm == srmr_learn::ArmKind::Keep {
+                    1
+                } else {
+                    2
+                };
+                let steps = (c.modules as u64)
+                    .saturating_mul(
+                        a.adapt
+                            .offline
+                            .saturating_add(c.episodes.saturating_mul(arms)),
+                    )
                     .saturating_mul(c.steps as u64);
                 match c.mode {
                     Mode::Distributed => steps.saturating_mul(3) / 2,
@@ -118,8 +158,12 @@ impl Job {
         }
         let blocks = match &self.subject {
             Subject::Learn(c) => c.total_episodes().div_ceil(CURVE_BLOCK as u64) as usize,
+            Subject::Adapt(a) => a.config.episodes.div_ceil(CURVE_BLOCK as u64) as usize,
             Subject::Controller { .. } => 0,
         };
+        if matches!(self.subject, Subject::Adapt(_)) && record.measures.is_empty() {
+            return Err("no measures of its arm".into());
+        }
         if record.curve_block != CURVE_BLOCK || record.curve.len() != blocks {
             return Err(format!(
                 "a learning curve of {} blocks of {} episodes, not {blocks} of {CURVE_BLOCK}",
@@ -132,7 +176,9 @@ impl Job {
                 Err("no policy, and one is kept".into())
             }
             (None, _) => Ok(()),
-            (Some(_), Subject::Controller { .. }) => Err("a policy for a controller".into()),
+            (Some(_), Subject::Controller { .. } | Subject::Adapt(_)) => {
+                Err("a policy for a controller or an adaptation arm".into())
+            }
             (Some(p), Subject::Learn(config)) => {
                 if p.config != *config || p.seed != record.seed {
                     return differs("policy's config or seed");
@@ -207,7 +253,13 @@ pub fn run_job(job: &Job) -> TrialRecord {
         order: t.order,
     };
     let test_seed = |t: &Test| fnv1a(format!("{seed}/{}", t.key()).as_bytes());
+    let mut measures = BTreeMap::new();
     let (curve, policy) = match &job.subject {
+        Subject::Adapt(a) => {
+            let (rewards, m) = run_arm(a, seed);
+            measures = m;
+            (blocks(&rewards), None)
+        }
         Subject::Learn(config) => {
             let world = config.world();
             let trained = train(config, &world, seed, |_| {});
@@ -222,11 +274,8 @@ pub fn run_job(job: &Job) -> TrialRecord {
                     ),
                 );
             }
-            let curve = trained
-                .curve
-                .chunks(CURVE_BLOCK)
-                .map(|c| round(c.iter().map(|p| p.reward).sum::<f64>() / c.len() as f64))
-                .collect();
+            let rewards: Vec<f64> = trained.curve.iter().map(|p| p.reward).collect();
+            let curve = blocks(&rewards);
             let policy = job
                 .keep_policy
                 .then(|| PolicyFile::new(config.clone(), seed, trained.policies));
@@ -271,8 +320,62 @@ pub fn run_job(job: &Job) -> TrialRecord {
         curve,
         tests,
         policy,
+        measures,
         wall_seconds: started.elapsed().as_secs_f64(),
     }
+}
+
+/// Means of `CURVE_BLOCK` episodes, rounded.
+fn blocks(rewards: &[f64]) -> Vec<f64> {
+    rewards
+        .chunks(CURVE_BLOCK)
+        .map(|c| round(c.iter().sum::<f64>() / c.len() as f64))
+        .collect()
+}
+
+/// An adaptation trial's arm: its rewards of every episode (keep's up to
+/// the first change, for the freeze and scratch arms) and its measures at
+/// the first change (`crate::catalogue::ADAPT_METRICS`).
+fn run_arm(a: &AdaptSubject, seed: u64) -> (Vec<f64>, BTreeMap<String, f64>) {
+    use srmr_learn::{measure, run_keep, AdaptPlan, ArmKind};
+    let world = a.config.world();
+    let plan = AdaptPlan::new(a.config.clone(), a.adapt.clone(), &a.change, &world, seed)
+        .expect("checked with the catalogue");
+    // A long run may stop at a change it cannot make: no measures then.
+    let Ok((keep, forks)) = run_keep(&plan, &world, seed, &mut |_, _| {}) else {
+        return (Vec::new(), BTreeMap::new());
+    };
+    let Some(fork) = forks.iter().find(|f| f.change == 0) else {
+        // The first change was never made (a long run's wait).
+        return (keep.rewards, BTreeMap::new());
+    };
+    let freeze = fork.run(&plan, ArmKind::Freeze, seed);
+    let scratch = fork.run(&plan, ArmKind::Scratch, seed);
+    let (Ok(freeze), Ok(scratch)) = (freeze, scratch) else {
+        return (keep.rewards, BTreeMap::new());
+    };
+    let m = measure(&plan, 0, &keep, &freeze, &scratch);
+    let (arm, curve) = match a.arm {
+        ArmKind::Keep => (m.keep, &keep),
+        ArmKind::Freeze => (m.freeze, &freeze),
+        ArmKind::Scratch => (m.scratch, &scratch),
+    };
+    let mut rewards = keep.rewards[..curve.from as usize].to_vec();
+    rewards.extend_from_slice(&curve.rewards[..]);
+    let mut measures = BTreeMap::new();
+    let span = (m.until - m.made) as f64;
+    for (k, v) in [
+        ("regain", arm.regain.map_or(span, |r| r as f64)),
+        ("regained", arm.regain.map_or(0.0, |_| 1.0)),
+        ("last", arm.last),
+        ("before", m.before),
+        ("after", m.after),
+        ("drop", m.drop),
+        ("fresh", m.fresh),
+    ] {
+        measures.insert(k.to_string(), round(v));
+    }
+    (rewards, measures)
 }
 
 /// Rounds curve values so that files stay small (rewards are multiples of

@@ -11,6 +11,9 @@
 //! - [`Shape`]: robots (and obstacles) read from text files.
 //! - [`Terrain`] and [`TaskSpec`]/[`Task`]: worlds beyond flat ground and
 //!   what the robot is rewarded for (`docs/worlds.md`).
+//! - [`ChangeSpec`], [`Change`] and [`Conditions`]: modules that fail,
+//!   leave or join, obstacles and tasks that change during a trial
+//!   (`docs/adapt.md`).
 //! - [`limits`]: the sizes srmr accepts, checked before anything is built.
 //!
 //! Every random choice takes an explicit `rng`; [`SimRng`] is the portable
@@ -36,6 +39,7 @@
 //! ```
 
 mod action;
+mod change;
 mod episode;
 mod flag;
 mod grid;
@@ -49,6 +53,9 @@ mod task;
 mod world;
 
 pub use action::{Action, ActionSet, Cell};
+pub use change::{
+    draw, roster, Change, ChangeKind, ChangeSpec, Conditions, Effect, NewModules, Pick, Unmade,
+};
 pub use episode::{Controller, Episode, EpisodeResult, Observer, Turn, TurnOrder};
 pub use input::InputError;
 pub use neighbourhood::{forced_corners, geometric_moves, prescreen, Neighbourhood};

@@ -129,6 +129,8 @@ pub struct Gaps {
     caches: Vec<PolicyCache>,
     counts: Vec<Counts>,
     task: Task,
+    /// Per module: failed, always NOP (`docs/adapt.md` A2); empty when none has.
+    failed: Vec<bool>,
 }
 
 impl Gaps {
@@ -147,6 +149,7 @@ impl Gaps {
             caches: vec![PolicyCache::default(); n],
             counts: vec![Counts::new(size); n],
             task: Task::default(),
+            failed: Vec::new(),
         }
     }
 
@@ -154,6 +157,48 @@ impl Gaps {
     /// locomotion).
     pub fn with_task(self, task: Task) -> Gaps {
         Gaps { task, ..self }
+    }
+
+    /// Rewards from now on for `task`.
+    pub fn set_task(&mut self, task: Task) {
+        self.task = task;
+    }
+
+    /// Which modules have failed (`docs/adapt.md` A2): they take NOP at
+    /// every turn, draw nothing and count nothing.
+    pub fn set_failed(&mut self, failed: &[bool]) {
+        self.failed = if failed.iter().any(|&f| f) {
+            failed.to_vec()
+        } else {
+            Vec::new()
+        };
+    }
+
+    /// Distributed: the learners of removed modules go (`removed`
+    /// ascending, as before the removal). Centralized: nothing changes.
+    pub fn remove_learners(&mut self, removed: &[usize]) {
+        if self.is_centralized() {
+            return;
+        }
+        for &i in removed.iter().rev() {
+            self.policies.remove(i);
+            self.caches.remove(i);
+            self.counts.remove(i);
+        }
+    }
+
+    /// Distributed: learners for added modules, with these policies.
+    /// Centralized: nothing changes.
+    pub fn add_learners(&mut self, policies: Vec<Policy>) {
+        if self.is_centralized() {
+            return;
+        }
+        let size = self.policies[0].space.size();
+        for policy in policies {
+            self.policies.push(policy);
+            self.caches.push(PolicyCache::default());
+            self.counts.push(Counts::new(size));
+        }
     }
 
     pub fn is_centralized(&self) -> bool {
@@ -184,6 +229,32 @@ impl Gaps {
         rewards
     }
 
+    /// [`Gaps::learn`] without permuting the modules first: the robot goes
+    /// on from where it is (a long run's window, `docs/adapt.md` A5).
+    pub fn learn_in_place<R: Rng + ?Sized>(
+        &mut self,
+        robot: &mut Robot,
+        episode: &Episode,
+        alpha: f64,
+        beta: f64,
+        rng: &mut R,
+    ) -> Rewards {
+        let rewards = self.act_in_place(robot, episode, beta, rng);
+        self.update(&rewards, alpha);
+        rewards
+    }
+
+    /// [`Gaps::act`] without permuting the modules first.
+    pub fn act_in_place<R: Rng + ?Sized>(
+        &mut self,
+        robot: &mut Robot,
+        episode: &Episode,
+        beta: f64,
+        rng: &mut R,
+    ) -> Rewards {
+        self.act_with(robot, episode, beta, rng, false)
+    }
+
     /// Runs an episode at `beta`, counting experience, without updating;
     /// returns the task's rewards.
     pub fn act<R: Rng + ?Sized>(
@@ -192,6 +263,17 @@ impl Gaps {
         episode: &Episode,
         beta: f64,
         rng: &mut R,
+    ) -> Rewards {
+        self.act_with(robot, episode, beta, rng, true)
+    }
+
+    fn act_with<R: Rng + ?Sized>(
+        &mut self,
+        robot: &mut Robot,
+        episode: &Episode,
+        beta: f64,
+        rng: &mut R,
+        permute: bool,
     ) -> Rewards {
         assert!(
             self.is_centralized() || self.policies.len() == robot.len(),
@@ -210,7 +292,7 @@ impl Gaps {
             cache.prepare(policy);
             counts.clear();
         }
-        if !self.is_centralized() {
+        if permute && !self.is_centralized() {
             robot.shuffle_modules(rng);
         }
         let space = self.policies[0].space;
@@ -241,7 +323,15 @@ impl Gaps {
             caches: &mut self.caches,
             counts: &mut self.counts,
         };
-        episode.run(robot, &mut actor, rng, &mut ())
+        if self.failed.is_empty() {
+            episode.run(robot, &mut actor, rng, &mut ())
+        } else {
+            let mut inert = Inert {
+                failed: &self.failed,
+                actor,
+            };
+            episode.run(robot, &mut inert, rng, &mut ())
+        }
     }
 
     /// The update after an episode: `theta += alpha * R * trace`.
@@ -310,6 +400,24 @@ impl<const SHARED: bool, const MOORE: bool> Controller for Actor<'_, SHARED, MOO
         let a = self.caches[k].sample(&self.policies[k], o, rng);
         self.counts[k].record(o, a);
         a
+    }
+}
+
+/// An actor among failed modules: theirs take NOP, drawing and counting
+/// nothing. A separate type, so that a learner without failures pays nothing.
+struct Inert<'a, C> {
+    failed: &'a [bool],
+    actor: C,
+}
+
+impl<C: Controller> Controller for Inert<'_, C> {
+    #[inline]
+    fn choose<R: Rng + ?Sized>(&mut self, turn: &Turn<'_>, rng: &mut R) -> Action {
+        if self.failed[turn.module] {
+            Action::Nop
+        } else {
+            self.actor.choose(turn, rng)
+        }
     }
 }
 

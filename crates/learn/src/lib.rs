@@ -9,6 +9,9 @@
 //! - [`LearnConfig`]: a trial's configuration with the paper's defaults;
 //!   [`train`] runs a trial (IGAPS stages, partial policy, schedules) and
 //!   returns the policies and the learning curve; [`PolicyFile`] stores them.
+//! - [`AdaptPlan`], [`run_keep`], [`Fork`] and [`measure`]: learning while
+//!   modules fail, leave or join and the world or task changes
+//!   (`docs/adapt.md`), with the keep, freeze and scratch arms.
 //! - [`test_policies`] / [`test_runs`]: test runs with reward, stuck and frozen.
 //! - Statistics for reports (`SPEC.md` section 10): [`mean`], [`sd`],
 //!   [`standard_error`], [`bootstrap_ci`], [`welch_t_test`],
@@ -28,6 +31,7 @@
 //! assert_eq!(runs.len(), 10);
 //! ```
 
+mod adapt;
 mod config;
 mod distill;
 mod evaluate;
@@ -43,6 +47,10 @@ mod stats;
 mod td;
 mod trial;
 
+pub use adapt::{
+    level, measure, run_keep, AdaptPlan, AdaptSettings, ArmCurve, ArmKind, ArmMeasure,
+    ChangeMeasure, Fork, Planned, Regime,
+};
 pub use config::{complete_schedules, MAX_EPISODES, MAX_MAGNITUDE, MAX_RUNS, MAX_WORLD_MODULES};
 pub use config::{
     ConfigError, Incremental, Init, LearnConfig, Learner, Mode, ObservationKind, SupportKind,
