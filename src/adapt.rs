@@ -75,11 +75,10 @@ pub fn run(args: &AdaptArgs, out: &mut dyn Write) -> Result<()> {
         return Ok(());
     }
     std::fs::create_dir_all(&args.out).map_err(|e| anyhow!("--out {}: {e}", args.out.display()))?;
-    let (mut json, mut md, mut svg) = (
-        Output::create(&paths[0])?,
-        Output::create(&paths[1])?,
-        Output::create(&paths[2])?,
-    );
+    let mut outputs: Vec<Output> = paths
+        .iter()
+        .map(|p| Output::create(p))
+        .collect::<Result<_, _>>()?;
     let bar = progress::bar(
         plan.config.episodes,
         "{bar:40} {pos}/{len} episodes (keep learning), {elapsed} (eta {eta})",
@@ -101,21 +100,31 @@ pub fn run(args: &AdaptArgs, out: &mut dyn Write) -> Result<()> {
     )
     .map_err(|e| placed(&name, &text, &e))?;
     bar.finish_and_clear();
-    json.write(serde_json::to_string_pretty(&run)?.as_bytes())?;
     let table = run.markdown();
-    md.write(table.as_bytes())?;
-    svg.write(run.svg()?.as_bytes())?;
-    commit_all(vec![json, md, svg])?;
+    let mut contents = vec![
+        serde_json::to_string_pretty(&run)?,
+        table.clone(),
+        run.svg()?,
+    ];
+    for (name, svg) in run.films()? {
+        outputs.push(Output::create(&args.out.join(name))?);
+        contents.push(svg);
+    }
+    for (output, text) in outputs.iter_mut().zip(&contents) {
+        output.write(text.as_bytes())?;
+    }
+    commit_all(outputs)?;
     write!(out, "{table}")?;
     writeln!(
         out,
-        "\n{:.1} s; wrote {}",
+        "\n{:.1} s; wrote {} and {} film strips (film-E.svg) there",
         started.elapsed().as_secs_f64(),
         paths
             .iter()
             .map(|p| p.display().to_string())
             .collect::<Vec<_>>()
-            .join(", ")
+            .join(", "),
+        contents.len() - 3
     )?;
     Ok(())
 }

@@ -47,9 +47,24 @@ fn every_change_is_measured_the_same_at_any_thread_count() {
         assert_eq!(table.matches("| 3 `remove`").count(), 1, "{table}");
     }
     let read = |out: &str, f: &str| std::fs::read(dir.path().join(out).join(f)).unwrap();
-    for f in ["adapt.json", "adapt.md", "curves.svg"] {
+    // Films around each change: the last before, the first after, the
+    // last of its span (the next change's start or the end).
+    let films = [
+        "film-199.svg",
+        "film-200.svg",
+        "film-299.svg",
+        "film-300.svg",
+        "film-599.svg",
+    ];
+    for f in ["adapt.json", "adapt.md", "curves.svg"]
+        .iter()
+        .chain(&films)
+    {
         assert_eq!(read("one", f), read("two", f), "{f}");
     }
+    assert!(String::from_utf8(read("one", "adapt.md"))
+        .unwrap()
+        .contains("![episode 200](film-200.svg)"));
     let run = json(dir.path(), "one");
     assert_eq!(run["seed"], 5);
     assert_eq!(run["change"].as_array().unwrap().len(), 4);

@@ -1,10 +1,13 @@
 //! Adaptation runs (`docs/adapt.md` A6): the keep arm, then every change's
 //! freeze and scratch arms in parallel, their measures, and the outputs
-//! (`adapt.json`, `adapt.md`, `curves.svg`).
+//! (`adapt.json`, `adapt.md`, `curves.svg`, and the keep arm's film
+//! strips around each change, `film-E.svg`).
 
 use rayon::prelude::*;
 use serde::Serialize;
-use srmr_draw::{learning_curves_svg, CurveFigure, DrawError, Series, Style};
+use srmr_draw::{
+    film_strip_svg, learning_curves_svg, CurveFigure, DrawError, Frame, Scenery, Series, Style,
+};
 use srmr_lattice::{ChangeSpec, KeyError, World};
 use srmr_learn::{
     level, measure, run_keep, AdaptPlan, AdaptSettings, ArmCurve, ArmKind, ChangeMeasure,
@@ -80,6 +83,10 @@ pub fn run(
     })
 }
 
+fn film_name(episode: u64) -> String {
+    format!("film-{episode}.svg")
+}
+
 fn episodes(n: Option<u64>) -> String {
     n.map_or("never".into(), |e| e.to_string())
 }
@@ -134,6 +141,25 @@ impl AdaptRun {
                 m.freeze.last,
                 m.scratch.last,
             );
+        }
+        if !self.keep.films.is_empty() {
+            out.push_str(&format!("\n## Around the changes (keep learning)\n\nEach strip is one {u} of the keep arm, every {} steps.\n\n", self.keep.films[0].every));
+            for f in &self.keep.films {
+                let failed = if f.failed.is_empty() {
+                    String::new()
+                } else {
+                    format!("; failed modules {:?}", f.failed)
+                };
+                let _ = writeln!(
+                    out,
+                    "*{u} {} ({}), reward {:.2}{failed}.*\n\n![{u} {}]({})\n",
+                    f.episode,
+                    self.film_when(f.episode),
+                    f.reward,
+                    f.episode,
+                    film_name(f.episode)
+                );
+            }
         }
         out.push_str(&format!(
             "\n*Regain*: {u}s from the change to the first {} {u}s whose mean reward reaches 90% of *fresh* (the scratch arm's final level; 0: at once). Keep adapts faster than starting over when its regain is shorter than scratch's.\n",
@@ -197,5 +223,55 @@ impl AdaptRun {
 
     pub fn svg(&self) -> Result<String, DrawError> {
         learning_curves_svg(&self.figure(), &Style::default())
+    }
+
+    /// Where a filmed episode stands: before, at, or at the end of the
+    /// span of the changes the keep arm made.
+    fn film_when(&self, e: u64) -> String {
+        let mut when = Vec::new();
+        for (j, m) in self.keep.made.iter().enumerate() {
+            let Some(m) = *m else { continue };
+            let until = self
+                .keep
+                .made
+                .get(j + 1)
+                .copied()
+                .flatten()
+                .unwrap_or(self.config.episodes);
+            if e + 1 == m {
+                when.push(format!("the last before change {j}"));
+            }
+            if e == m {
+                when.push(format!("the first after change {j}"));
+            }
+            if e + 1 == until {
+                when.push(format!("the last after change {j}"));
+            }
+        }
+        if when.is_empty() {
+            "as planned; the change waited".into()
+        } else {
+            when.join(", ")
+        }
+    }
+
+    /// The keep arm's films as `(file name, SVG)`.
+    pub fn films(&self) -> Result<Vec<(String, String)>, DrawError> {
+        self.keep
+            .films
+            .iter()
+            .map(|f| {
+                let frames: Vec<Frame> = f
+                    .frames
+                    .iter()
+                    .map(|(t, cells)| Frame::new(*t, cells.clone()))
+                    .collect();
+                let style = Style {
+                    scenery: Scenery::new(f.obstacles.clone(), f.outline.clone()),
+                    ..Style::default()
+                };
+                Ok((film_name(f.episode), film_strip_svg(&frames, &style)?))
+            })
+            .collect()
     }
 }

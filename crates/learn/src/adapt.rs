@@ -15,7 +15,8 @@ use crate::policy::Policy;
 use crate::trial::initial_policy;
 use serde::{Deserialize, Serialize};
 use srmr_lattice::{
-    roster, stream, ChangeKind, ChangeSpec, Conditions, Episode, KeyError, SimRng, Unmade, World,
+    roster, stream, Cell, ChangeKind, ChangeSpec, Conditions, Episode, KeyError, Observer, Robot,
+    SimRng, Unmade, World,
 };
 
 /// Episodes from the start of a trial, or windows of a long run.
@@ -245,6 +246,23 @@ impl AdaptPlan {
             order: self.config.order,
         }
     }
+
+    /// The keep arm's episodes kept as films: for each change, the last
+    /// before it, the first after it and the last of its span (the next
+    /// change's or the trial's end), at the planned times.
+    pub fn filmed(&self) -> Vec<u64> {
+        let mut at: Vec<u64> = Vec::new();
+        for (j, p) in self.changes.iter().enumerate() {
+            let until = self
+                .changes
+                .get(j + 1)
+                .map_or(self.config.episodes, |n| n.at);
+            at.extend([p.at - 1, p.at, until - 1]);
+        }
+        at.sort_unstable();
+        at.dedup();
+        at
+    }
 }
 
 /// One arm's learner and what it acts on, between episodes.
@@ -271,6 +289,35 @@ pub struct ArmCurve {
     pub rewards: Vec<f64>,
     /// Per change of the plan (by position): the episode it was made at.
     pub made: Vec<Option<u64>>,
+    /// The keep arm's episodes around each change ([`AdaptPlan::filmed`]).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub films: Vec<Film>,
+}
+
+/// One learning episode (or window) as a film strip: the robot every
+/// `every` steps, among the obstacles and the task's outline of then.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Film {
+    pub episode: u64,
+    pub every: usize,
+    /// `(step, cells)`, from step 0.
+    pub frames: Vec<(usize, Vec<Cell>)>,
+    pub obstacles: Vec<Cell>,
+    pub outline: Vec<Cell>,
+    /// The failed modules (indices).
+    pub failed: Vec<usize>,
+    pub reward: f64,
+}
+
+impl Observer for Film {
+    fn start(&mut self, robot: &Robot) {
+        self.frames.push((0, robot.cells().to_vec()));
+    }
+    fn step_end(&mut self, t: usize, robot: &Robot) {
+        if (t + 1) % self.every == 0 {
+            self.frames.push((t + 1, robot.cells().to_vec()));
+        }
+    }
 }
 
 /// Where the freeze and scratch arms of change `j` start: the keep arm
@@ -327,34 +374,31 @@ impl Arm {
         Ok(any)
     }
 
-    /// One episode (or window) `e`, learning unless frozen.
-    fn episode(&mut self, plan: &AdaptPlan, e: u64) -> f64 {
+    /// One episode (or window) `e`, learning unless frozen, watched by
+    /// `observer`.
+    fn episode<O: Observer>(&mut self, plan: &AdaptPlan, e: u64, observer: &mut O) -> f64 {
         let c = &plan.config;
-        let (alpha, beta) = (c.alpha(), c.beta());
         let s = (e as i64 + self.shift) as u64;
-        let beta = self.frozen.unwrap_or_else(|| beta.at(s));
+        let beta = self.frozen.unwrap_or_else(|| c.beta().at(s));
         self.beta = beta;
-        let episode = plan.episode();
-        let rewards = match (plan.settings.regime, self.frozen) {
-            (Regime::Episodic, None) => {
-                let mut robot = self.conditions.robot.clone();
-                self.gaps
-                    .learn(&mut robot, &episode, alpha.at(s), beta, &mut self.rng)
-            }
-            (Regime::Episodic, Some(_)) => {
-                let mut robot = self.conditions.robot.clone();
-                self.gaps.act(&mut robot, &episode, beta, &mut self.rng)
-            }
-            (Regime::LongRun, None) => {
-                let robot = &mut self.conditions.robot;
-                self.gaps
-                    .learn_in_place(robot, &episode, alpha.at(s), beta, &mut self.rng)
-            }
-            (Regime::LongRun, Some(_)) => {
-                let robot = &mut self.conditions.robot;
-                self.gaps.act_in_place(robot, &episode, beta, &mut self.rng)
-            }
+        let episodic = plan.settings.regime == Regime::Episodic;
+        // Episodes start from the start robot; a long run goes on in place.
+        let mut start = episodic.then(|| self.conditions.robot.clone());
+        let robot = match &mut start {
+            Some(r) => r,
+            None => &mut self.conditions.robot,
         };
+        let rewards = self.gaps.act_watched(
+            robot,
+            &plan.episode(),
+            beta,
+            &mut self.rng,
+            episodic,
+            observer,
+        );
+        if self.frozen.is_none() {
+            self.gaps.update(&rewards, c.alpha().at(s));
+        }
         rewards.robot
     }
 
@@ -372,7 +416,9 @@ impl Arm {
             from,
             rewards: Vec::with_capacity((end - from) as usize),
             made: vec![None; plan.changes.len()],
+            films: Vec::new(),
         };
+        let filmed = plan.filmed();
         for e in from..end {
             let before = self.next;
             if self.make_changes(plan, e, &mut curve.made)? {
@@ -386,7 +432,26 @@ impl Arm {
                     }
                 }
             }
-            let r = self.episode(plan, e);
+            let r = if forks.is_some() && filmed.contains(&e) {
+                let failed = (0..self.conditions.failed.len())
+                    .filter(|&i| self.conditions.failed[i])
+                    .collect();
+                let mut film = Film {
+                    episode: e,
+                    every: (plan.config.steps / 5).max(1),
+                    frames: Vec::new(),
+                    obstacles: self.conditions.robot.obstacles().to_vec(),
+                    outline: self.conditions.task.outline(),
+                    failed,
+                    reward: 0.0,
+                };
+                let r = self.episode(plan, e, &mut film);
+                film.reward = r;
+                curve.films.push(film);
+                r
+            } else {
+                self.episode(plan, e, &mut ())
+            };
             on_episode(e, r);
             curve.rewards.push(r);
         }

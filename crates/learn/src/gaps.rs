@@ -5,7 +5,9 @@ use crate::policy::{Policy, Representation};
 use crate::sampling::PolicyCache;
 use crate::space::ObservationSpace;
 use rand::Rng;
-use srmr_lattice::{Action, Controller, Episode, EpisodeResult, Rewards, Robot, Task, Turn};
+use srmr_lattice::{
+    Action, Controller, Episode, EpisodeResult, Observer, Rewards, Robot, Task, Turn,
+};
 
 /// One learner's experience in an episode: `N(o)`, times `o` was observed,
 /// and `C(o, a)`, times `a` was taken after `o`. A turn's
@@ -252,7 +254,21 @@ impl Gaps {
         beta: f64,
         rng: &mut R,
     ) -> Rewards {
-        self.act_with(robot, episode, beta, rng, false)
+        self.act_with(robot, episode, beta, rng, false, &mut ())
+    }
+
+    /// [`Gaps::act`] (with `permute`) or [`Gaps::act_in_place`], watched
+    /// by `observer` (film strips of a learning episode).
+    pub fn act_watched<R: Rng + ?Sized, O: Observer>(
+        &mut self,
+        robot: &mut Robot,
+        episode: &Episode,
+        beta: f64,
+        rng: &mut R,
+        permute: bool,
+        observer: &mut O,
+    ) -> Rewards {
+        self.act_with(robot, episode, beta, rng, permute, observer)
     }
 
     /// Runs an episode at `beta`, counting experience, without updating;
@@ -264,16 +280,17 @@ impl Gaps {
         beta: f64,
         rng: &mut R,
     ) -> Rewards {
-        self.act_with(robot, episode, beta, rng, true)
+        self.act_with(robot, episode, beta, rng, true, &mut ())
     }
 
-    fn act_with<R: Rng + ?Sized>(
+    fn act_with<R: Rng + ?Sized, O: Observer>(
         &mut self,
         robot: &mut Robot,
         episode: &Episode,
         beta: f64,
         rng: &mut R,
         permute: bool,
+        observer: &mut O,
     ) -> Rewards {
         assert!(
             self.is_centralized() || self.policies.len() == robot.len(),
@@ -298,10 +315,10 @@ impl Gaps {
         let space = self.policies[0].space;
         let start = (!self.task.is_east()).then(|| robot.cells().to_vec());
         let result = match (self.is_centralized(), space.is_moore()) {
-            (true, true) => self.run::<true, true, R>(robot, episode, rng),
-            (true, false) => self.run::<true, false, R>(robot, episode, rng),
-            (false, true) => self.run::<false, true, R>(robot, episode, rng),
-            (false, false) => self.run::<false, false, R>(robot, episode, rng),
+            (true, true) => self.run::<true, true, R, O>(robot, episode, rng, observer),
+            (true, false) => self.run::<true, false, R, O>(robot, episode, rng, observer),
+            (false, true) => self.run::<false, true, R, O>(robot, episode, rng, observer),
+            (false, false) => self.run::<false, false, R, O>(robot, episode, rng, observer),
         };
         self.counts.iter_mut().for_each(Counts::tally);
         match start {
@@ -311,11 +328,12 @@ impl Gaps {
     }
 
     /// The episode with an actor compiled for one kind of learner.
-    fn run<const SHARED: bool, const MOORE: bool, R: Rng + ?Sized>(
+    fn run<const SHARED: bool, const MOORE: bool, R: Rng + ?Sized, O: Observer>(
         &mut self,
         robot: &mut Robot,
         episode: &Episode,
         rng: &mut R,
+        observer: &mut O,
     ) -> EpisodeResult {
         let mut actor = Actor::<SHARED, MOORE> {
             space: self.policies[0].space,
@@ -324,13 +342,13 @@ impl Gaps {
             counts: &mut self.counts,
         };
         if self.failed.is_empty() {
-            episode.run(robot, &mut actor, rng, &mut ())
+            episode.run(robot, &mut actor, rng, observer)
         } else {
             let mut inert = Inert {
                 failed: &self.failed,
                 actor,
             };
-            episode.run(robot, &mut inert, rng, &mut ())
+            episode.run(robot, &mut inert, rng, observer)
         }
     }
 

@@ -49,7 +49,7 @@ mod trial;
 
 pub use adapt::{
     level, measure, run_keep, AdaptPlan, AdaptSettings, ArmCurve, ArmKind, ArmMeasure,
-    ChangeMeasure, Fork, Planned, Regime,
+    ChangeMeasure, Film, Fork, Planned, Regime,
 };
 pub use config::{complete_schedules, MAX_EPISODES, MAX_MAGNITUDE, MAX_RUNS, MAX_WORLD_MODULES};
 pub use config::{
