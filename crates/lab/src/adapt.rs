@@ -211,8 +211,13 @@ impl AdaptRun {
             .collect();
         CurveFigure {
             title: format!(
-                "Adaptation, {} modules, seed {}",
-                self.config.modules, self.seed
+                "Adaptation ({}), {} modules, seed {}",
+                match self.adapt.regime {
+                    Regime::Episodic => "episodic",
+                    Regime::LongRun => "one long run",
+                },
+                self.config.modules,
+                self.seed
             ),
             x_label: self.unit().into(),
             y_label: format!("reward, mean of {s} {}s", self.unit()),
