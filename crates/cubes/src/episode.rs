@@ -1,0 +1,136 @@
+//! Episodes of the cube model (`docs/cubes.md` K6): `T` steps, every
+//! module a turn each step, in the order of srmr's 2D model.
+
+use crate::action::{Action, Cell};
+use crate::neighbourhood::Around;
+use crate::robot::Robot;
+use rand::{Rng, RngExt};
+use srmr_lattice::TurnOrder;
+
+/// A module's turn: what it observes before it chooses.
+pub struct Turn<'a> {
+    pub t: usize,
+    pub module: usize,
+    pub around: Around,
+    robot: &'a Robot,
+}
+
+impl Turn<'_> {
+    /// The 18-bit observation (K4).
+    #[inline]
+    pub fn observation(&self) -> u32 {
+        self.around.observation()
+    }
+
+    /// The whole robot, for controllers allowed to see more (oracles, tests).
+    pub fn robot(&self) -> &Robot {
+        self.robot
+    }
+}
+
+/// Maps a turn to an action.
+pub trait Controller {
+    fn choose<R: Rng + ?Sized>(&mut self, turn: &Turn<'_>, rng: &mut R) -> Action;
+}
+
+/// Watches an episode; `()` watches nothing.
+pub trait Observer {
+    fn start(&mut self, _robot: &Robot) {}
+    /// After each turn; `to == from` when the action failed or was NOP.
+    fn turn(&mut self, _t: usize, _module: usize, _action: Action, _from: Cell, _to: Cell) {}
+    fn step_end(&mut self, _t: usize, _robot: &Robot) {}
+}
+
+impl Observer for () {}
+
+/// The random controller: one of the 19 actions, uniformly.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Uniform;
+
+impl Controller for Uniform {
+    #[inline]
+    fn choose<R: Rng + ?Sized>(&mut self, _: &Turn<'_>, rng: &mut R) -> Action {
+        Action::from_index(rng.random_range(0..Action::COUNT)).expect("in range")
+    }
+}
+
+/// `steps` time steps with turns in `order`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Episode {
+    /// Default: 50.
+    pub steps: usize,
+    /// Default: shuffled.
+    pub order: TurnOrder,
+}
+
+impl Default for Episode {
+    fn default() -> Episode {
+        Episode {
+            steps: 50,
+            order: TurnOrder::Shuffled,
+        }
+    }
+}
+
+/// What an episode did: each module's East displacement.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EpisodeResult {
+    pub displacement: Vec<i32>,
+    /// Actions other than NOP that did not execute.
+    pub failed: u64,
+}
+
+impl EpisodeResult {
+    /// The mean displacement.
+    pub fn reward(&self) -> f64 {
+        self.displacement.iter().map(|&d| d as f64).sum::<f64>() / self.displacement.len() as f64
+    }
+}
+
+impl Episode {
+    pub fn run<C, R, O>(
+        &self,
+        robot: &mut Robot,
+        controller: &mut C,
+        rng: &mut R,
+        observer: &mut O,
+    ) -> EpisodeResult
+    where
+        C: Controller + ?Sized,
+        R: Rng + ?Sized,
+        O: Observer + ?Sized,
+    {
+        let start: Vec<i32> = robot.cells().iter().map(|c| c.x).collect();
+        let mut order = vec![0; robot.len()];
+        let mut failed = 0;
+        observer.start(robot);
+        for t in 0..self.steps {
+            self.order.fill(&mut order, rng);
+            for &module in &order {
+                let around = robot.around(module);
+                let turn = Turn {
+                    t,
+                    module,
+                    around,
+                    robot,
+                };
+                let action = controller.choose(&turn, rng);
+                let from = robot.cell(module);
+                let to = robot.try_move_from(module, action, around).unwrap_or(from);
+                failed += (action != Action::NOP && to == from) as u64;
+                observer.turn(t, module, action, from, to);
+            }
+            observer.step_end(t, robot);
+        }
+        let displacement = robot
+            .cells()
+            .iter()
+            .zip(&start)
+            .map(|(c, x0)| c.x - x0)
+            .collect();
+        EpisodeResult {
+            displacement,
+            failed,
+        }
+    }
+}

@@ -1,0 +1,245 @@
+//! The 26 cells around a module as bits of a word, and the move rules of
+//! `docs/cubes.md` K3 read from them: bit `(dz + 1) * 9 + (dy + 1) * 3 +
+//! (dx + 1)` for the offset `(dx, dy, dz)`; bit 13, the module itself, is
+//! never set.
+
+use crate::action::{Action, ActionSet, EDGES, FACES};
+
+/// The bit of an offset in `{-1, 0, 1}^3`.
+pub const fn bit(o: [i32; 3]) -> u32 {
+    ((o[2] + 1) * 9 + (o[1] + 1) * 3 + (o[0] + 1)) as u32
+}
+
+const fn add(a: [i32; 3], b: [i32; 3]) -> [i32; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+const fn perpendicular(a: [i32; 3], b: [i32; 3]) -> bool {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2] == 0
+}
+
+/// Per face direction `d`: its bit, and for the four faces `e` at right
+/// angles, the bits of `e` and `e + d` (the slide's two supports).
+const SLIDES: [(u32, [(u32, u32); 4]); 6] = {
+    let mut table = [(0, [(0, 0); 4]); 6];
+    let mut k = 0;
+    while k < 6 {
+        let d = FACES[k];
+        let mut n = 0;
+        let mut e = 0;
+        while e < 6 {
+            if perpendicular(d, FACES[e]) {
+                table[k].1[n] = (bit(FACES[e]), bit(add(FACES[e], d)));
+                n += 1;
+            }
+            e += 1;
+        }
+        table[k].0 = bit(d);
+        k += 1;
+    }
+    table
+};
+
+/// Per edge diagonal `d + e`: the bits of the target, of `d` and of `e`.
+const CONVEX: [(u32, u32, u32); 12] = {
+    let mut table = [(0, 0, 0); 12];
+    let mut j = 0;
+    while j < 12 {
+        let (d, e) = EDGES[j];
+        table[j] = (bit(add(FACES[d], FACES[e])), bit(FACES[d]), bit(FACES[e]));
+        j += 1;
+    }
+    table
+};
+
+/// The six face cells' bits.
+pub const FACE_MASK: u32 = {
+    let mut m = 0;
+    let mut k = 0;
+    while k < 6 {
+        m |= 1 << bit(FACES[k]);
+        k += 1;
+    }
+    m
+};
+
+/// Cells with `dx = -1`, `dx = +1`, and likewise along y and z.
+const fn layer(axis: usize, value: i32) -> u32 {
+    let mut m = 0;
+    let mut b: i32 = 0;
+    while b < 27 {
+        let o = [b % 3 - 1, b / 3 % 3 - 1, b / 9 - 1];
+        if o[axis] == value {
+            m |= 1 << b;
+        }
+        b += 1;
+    }
+    m
+}
+const X_LO: u32 = layer(0, -1);
+const X_HI: u32 = layer(0, 1);
+const Y_LO: u32 = layer(1, -1);
+const Y_HI: u32 = layer(1, 1);
+const Z_LO: u32 = layer(2, -1);
+const Z_HI: u32 = layer(2, 1);
+
+/// The cells of the 3×3×3 block face-adjacent to those of `m`.
+#[inline]
+fn grow(m: u32) -> u32 {
+    ((m & !X_HI) << 1)
+        | ((m & !X_LO) >> 1)
+        | ((m & !Y_HI) << 3)
+        | ((m & !Y_LO) >> 3)
+        | ((m & !Z_HI) << 9)
+        | ((m & !Z_LO) >> 9)
+}
+
+/// The modules (`occ`) and solid cells (`solid`) around a module.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Around {
+    pub occ: u32,
+    pub solid: u32,
+}
+
+impl Around {
+    #[inline]
+    fn m(self, b: u32) -> bool {
+        self.occ >> b & 1 != 0
+    }
+
+    #[inline]
+    fn free(self, b: u32) -> bool {
+        (self.occ | self.solid) >> b & 1 == 0
+    }
+
+    /// The moves the slide and convex rules allow (K3), connectivity and
+    /// grounding aside.
+    #[inline]
+    pub fn geometric(self) -> ActionSet {
+        let mut set = 0u32;
+        for (k, &(d, supports)) in SLIDES.iter().enumerate() {
+            if self.free(d) && supports.iter().any(|&(e, ed)| self.m(e) && self.m(ed)) {
+                set |= 1 << Action::face(k).index();
+            }
+        }
+        for (j, &(t, d, e)) in CONVEX.iter().enumerate() {
+            if self.free(t) && (self.m(e) && self.free(d) || self.m(d) && self.free(e)) {
+                set |= 1 << Action::edge(j).index();
+            }
+        }
+        ActionSet(set)
+    }
+
+    /// Whether the slide or convex rule allows `action` (NOP: no): the one
+    /// rule [`Around::geometric`] would test for it.
+    #[inline]
+    pub fn allows(self, action: Action) -> bool {
+        let k = action.index();
+        match k {
+            0 => false,
+            1..=6 => {
+                let (d, supports) = SLIDES[k - 1];
+                self.free(d) && supports.iter().any(|&(e, ed)| self.m(e) && self.m(ed))
+            }
+            _ => {
+                let (t, d, e) = CONVEX[k - 7];
+                self.free(t) && (self.m(e) && self.free(d) || self.m(d) && self.free(e))
+            }
+        }
+    }
+
+    /// Whether the module's face neighbours are linked to each other
+    /// through modules of the 3×3×3 block (then the robot without the
+    /// module stays connected); false means a search must settle it.
+    #[inline]
+    pub fn links_faces_locally(self) -> bool {
+        let faces = self.occ & FACE_MASK;
+        if faces.count_ones() <= 1 {
+            return true;
+        }
+        let mut reach = faces & faces.wrapping_neg();
+        loop {
+            let next = reach | (grow(reach) & self.occ);
+            if next == reach {
+                return reach & faces == faces;
+            }
+            reach = next;
+        }
+    }
+
+    /// The 18-bit observation (K4): faces, then edges seen through a face.
+    #[inline]
+    pub fn observation(self) -> u32 {
+        let mut o = 0;
+        for (k, &(d, _)) in SLIDES.iter().enumerate() {
+            o |= (self.m(d) as u32) << k;
+        }
+        for (j, &(t, d, e)) in CONVEX.iter().enumerate() {
+            o |= ((self.m(t) && (self.m(d) || self.m(e))) as u32) << (6 + j);
+        }
+        o
+    }
+
+    /// The 26-bit observation: the 18 bits and the 8 corners (K4), a
+    /// corner set when it holds a module next to an edge cell seen.
+    pub fn observation_with_corners(self) -> u32 {
+        let o = self.observation();
+        let mut seen_edges = 0u32;
+        for (j, &(t, _, _)) in CONVEX.iter().enumerate() {
+            if o >> (6 + j) & 1 != 0 {
+                seen_edges |= 1 << t;
+            }
+        }
+        let mut bits = o;
+        let mut k = 18;
+        for z in [-1, 1] {
+            for y in [-1, 1] {
+                for x in [-1, 1] {
+                    let c = bit([x, y, z]);
+                    if self.m(c) && grow(1 << c) & seen_edges != 0 {
+                        bits |= 1 << k;
+                    }
+                    k += 1;
+                }
+            }
+        }
+        bits
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tables_follow_the_offsets() {
+        assert_eq!(bit([0, 0, 0]), 13);
+        assert_eq!(FACE_MASK.count_ones(), 6);
+        assert_eq!(FACE_MASK & 1 << 13, 0);
+        assert_eq!(SLIDES[0].0, bit([1, 0, 0]));
+        assert!(SLIDES[0].1.contains(&(bit([0, 0, -1]), bit([1, 0, -1]))));
+        assert_eq!(grow(1 << 13), FACE_MASK);
+    }
+
+    #[test]
+    fn a_module_on_a_floor_of_modules_slides_along_it() {
+        // Modules below in a 3x3 floor: every horizontal slide, and
+        // diagonal moves down onto nothing are blocked by the floor.
+        let mut occ = 0;
+        for x in -1..=1 {
+            for y in -1..=1 {
+                occ |= 1 << bit([x, y, -1]);
+            }
+        }
+        let a = Around { occ, solid: 0 };
+        let g = a.geometric();
+        for k in 0..4 {
+            assert!(g.contains(Action::face(k)), "{}", Action::face(k));
+        }
+        assert!(!g.contains(Action::face(4)) && !g.contains(Action::face(5)));
+        assert!(a.links_faces_locally());
+        // The face below (D), and the four edges below seen through it.
+        let below = (1 << 5) | [5, 7, 9, 11].iter().map(|j| 1 << (6 + j)).sum::<u32>();
+        assert_eq!(a.observation(), below);
+    }
+}

@@ -1,0 +1,551 @@
+//! A robot of sliding cubes among obstacles (`docs/cubes.md` K1, K3): module
+//! cells, a dense grid around them, and the moves that keep it valid.
+
+use crate::action::{Action, ActionSet, Cell, FACES};
+use crate::neighbourhood::{bit, Around};
+use std::collections::{HashSet, VecDeque};
+use thiserror::Error;
+
+/// Modules of a robot at most.
+pub const MAX_MODULES: usize = 1_000_000;
+/// Cells of the grid at most (256 MiB).
+pub const MAX_GRID_CELLS: u64 = 1 << 28;
+/// Free cells kept around the robot in the grid; it is rebuilt when a
+/// module comes nearer an edge than `MARGIN - 1`.
+const MARGIN: i32 = 3;
+
+const EMPTY: u8 = 0;
+const MODULE: u8 = 1;
+const SOLID: u8 = 2;
+const SEEN: u8 = 4;
+/// A face neighbour of the mover, during a search.
+const FACE: u8 = 8;
+
+/// Why cells are not a valid robot (K1).
+#[derive(Clone, Debug, PartialEq, Eq, Error)]
+pub enum InvalidRobot {
+    #[error("the robot has no modules")]
+    Empty,
+    #[error("module at {0} is below the ground (z < 0)")]
+    BelowGround(Cell),
+    #[error("two modules at {0}")]
+    Duplicate(Cell),
+    #[error("module at {0} is on an obstacle")]
+    OnObstacle(Cell),
+    #[error("obstacle at {0} is below the ground (z < 0)")]
+    ObstacleBelowGround(Cell),
+    #[error("the robot is not face-connected: module at {0} is cut off from module at {1}")]
+    Disconnected(Cell, Cell),
+    #[error("no module is grounded (on z = 0 or on an obstacle)")]
+    Ungrounded,
+    #[error("{0} modules; srmr holds at most {MAX_MODULES}")]
+    TooMany(usize),
+    #[error("the robot's bounding box with its margins needs {0} cells; srmr's grid holds at most {MAX_GRID_CELLS}")]
+    TooLarge(u64),
+}
+
+/// The grid: one byte a cell over the robot's bounding box and `MARGIN`
+/// more on every side, from the ground layer `z = -1` up.
+#[derive(Clone, Debug)]
+struct Grid {
+    x0: i32,
+    y0: i32,
+    w: i32,
+    h: i32,
+    l: i32,
+    cells: Vec<u8>,
+    /// Index offsets of the 27 cells around a cell, in bit order.
+    around: [isize; 27],
+}
+
+impl Grid {
+    fn covering(cells: &[Cell], obstacles: &[Cell]) -> Result<Grid, InvalidRobot> {
+        let lo = |f: fn(&Cell) -> i32| cells.iter().map(f).min().unwrap_or(0);
+        let hi = |f: fn(&Cell) -> i32| cells.iter().map(f).max().unwrap_or(0);
+        let (x0, y0) = (lo(|c| c.x) - MARGIN, lo(|c| c.y) - MARGIN);
+        let w = hi(|c| c.x) - x0 + 1 + MARGIN;
+        let h = hi(|c| c.y) - y0 + 1 + MARGIN;
+        let l = hi(|c| c.z) + 2 + MARGIN;
+        let size = w as u64 * h as u64 * l as u64;
+        if size > MAX_GRID_CELLS {
+            return Err(InvalidRobot::TooLarge(size));
+        }
+        let mut around = [0isize; 27];
+        for (b, slot) in around.iter_mut().enumerate() {
+            let o = [
+                (b % 3) as isize - 1,
+                (b / 3 % 3) as isize - 1,
+                (b / 9) as isize - 1,
+            ];
+            *slot = o[0] + o[1] * w as isize + o[2] * (w * h) as isize;
+        }
+        let mut grid = Grid {
+            x0,
+            y0,
+            w,
+            h,
+            l,
+            cells: vec![EMPTY; size as usize],
+            around,
+        };
+        grid.cells[..(w * h) as usize].fill(SOLID);
+        for &o in obstacles {
+            if grid.contains(o) {
+                let i = grid.index(o);
+                grid.cells[i] = SOLID;
+            }
+        }
+        for &c in cells {
+            let i = grid.index(c);
+            grid.cells[i] = MODULE;
+        }
+        Ok(grid)
+    }
+
+    fn contains(&self, c: Cell) -> bool {
+        (0..self.w).contains(&(c.x - self.x0))
+            && (0..self.h).contains(&(c.y - self.y0))
+            && (-1..self.l - 1).contains(&c.z)
+    }
+
+    #[inline]
+    fn index(&self, c: Cell) -> usize {
+        debug_assert!(self.contains(c), "{c} outside the grid");
+        (((c.z + 1) * self.h + (c.y - self.y0)) * self.w + (c.x - self.x0)) as usize
+    }
+
+    #[inline]
+    fn has_margin(&self, c: Cell) -> bool {
+        let m = MARGIN - 1;
+        c.x - self.x0 >= m
+            && self.x0 + self.w - 1 - c.x >= m
+            && c.y - self.y0 >= m
+            && self.y0 + self.h - 1 - c.y >= m
+            && self.l - 2 - c.z >= m
+    }
+
+    /// The 26 cells around index `i`, read as nine rows of three cells
+    /// (a bounds check a row rather than a cell). `SOLID` false: a flat
+    /// world, where the only solid cells are the ground below `z = 0`, so
+    /// they come from `z` instead of the grid.
+    #[inline]
+    fn around<const SOLID: bool>(&self, i: usize, z: i32) -> Around {
+        let (sy, sz) = (self.w as usize, (self.w * self.h) as usize);
+        let (mut occ, mut solid) = (0u32, 0u32);
+        let mut b = 0;
+        for j in [i - sz, i, i + sz] {
+            for k in [j - sy, j, j + sy] {
+                let row: &[u8; 3] = self.cells[k - 1..k + 2].try_into().expect("three cells");
+                // Bit 0 (a module) of the three bytes, packed (and bit 1, solid).
+                let r = u32::from_le_bytes([row[0], row[1], row[2], 0]);
+                occ |= ((r & 1) | (r >> 7 & 2) | (r >> 14 & 4)) << b;
+                if SOLID {
+                    solid |= ((r >> 1 & 1) | (r >> 8 & 2) | (r >> 15 & 4)) << b;
+                }
+                b += 3;
+            }
+        }
+        if !SOLID && z == 0 {
+            solid = BELOW;
+        }
+        Around {
+            occ: occ & !(1 << 13),
+            solid,
+        }
+    }
+}
+
+/// The nine cells below a module (`dz = -1`).
+const BELOW: u32 = 0x1ff;
+
+/// A valid robot (K1). Module `i` keeps its index; [`Robot::try_move`] is
+/// the only way to change it, and keeps it valid.
+#[derive(Clone, Debug)]
+pub struct Robot {
+    cells: Vec<Cell>,
+    obstacles: Vec<Cell>,
+    grid: Grid,
+    /// Modules standing on something solid.
+    grounded: usize,
+    /// A connectivity search's queue, one slot per module.
+    queue: Vec<usize>,
+}
+
+fn validate(cells: &[Cell], obstacles: &[Cell]) -> Result<(), InvalidRobot> {
+    if cells.is_empty() {
+        return Err(InvalidRobot::Empty);
+    }
+    if cells.len() > MAX_MODULES {
+        return Err(InvalidRobot::TooMany(cells.len()));
+    }
+    let solid: HashSet<Cell> = obstacles.iter().copied().collect();
+    let mut seen = HashSet::with_capacity(cells.len());
+    for &c in cells {
+        if c.z < 0 {
+            return Err(InvalidRobot::BelowGround(c));
+        }
+        if solid.contains(&c) {
+            return Err(InvalidRobot::OnObstacle(c));
+        }
+        if !seen.insert(c) {
+            return Err(InvalidRobot::Duplicate(c));
+        }
+    }
+    let mut reached = HashSet::from([cells[0]]);
+    let mut queue = VecDeque::from([cells[0]]);
+    while let Some(c) = queue.pop_front() {
+        for d in FACES {
+            let n = c.offset(d);
+            if seen.contains(&n) && reached.insert(n) {
+                queue.push_back(n);
+            }
+        }
+    }
+    if let Some(&c) = cells.iter().find(|c| !reached.contains(c)) {
+        return Err(InvalidRobot::Disconnected(c, cells[0]));
+    }
+    if !cells
+        .iter()
+        .any(|c| c.z == 0 || solid.contains(&c.offset([0, 0, -1])))
+    {
+        return Err(InvalidRobot::Ungrounded);
+    }
+    Ok(())
+}
+
+impl Robot {
+    /// A robot on flat ground, checked.
+    pub fn new(cells: Vec<Cell>) -> Result<Robot, InvalidRobot> {
+        Robot::with_obstacles(cells, Vec::new())
+    }
+
+    /// A robot among obstacle cells, checked.
+    pub fn with_obstacles(
+        cells: Vec<Cell>,
+        mut obstacles: Vec<Cell>,
+    ) -> Result<Robot, InvalidRobot> {
+        obstacles.sort_unstable();
+        obstacles.dedup();
+        if let Some(&c) = obstacles.iter().find(|c| c.z < 0) {
+            return Err(InvalidRobot::ObstacleBelowGround(c));
+        }
+        validate(&cells, &obstacles)?;
+        let grid = Grid::covering(&cells, &obstacles)?;
+        let queue = vec![0; cells.len()];
+        let mut robot = Robot {
+            cells,
+            obstacles,
+            grid,
+            grounded: 0,
+            queue,
+        };
+        robot.grounded = (0..robot.len()).filter(|&m| robot.is_grounded(m)).count();
+        Ok(robot)
+    }
+
+    /// The start block of `n` modules (K5).
+    pub fn block(n: usize) -> Result<Robot, InvalidRobot> {
+        if n > MAX_MODULES {
+            return Err(InvalidRobot::TooMany(n));
+        }
+        Robot::new(block_cells(n))
+    }
+
+    pub fn len(&self) -> usize {
+        self.cells.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.cells.is_empty()
+    }
+
+    pub fn cells(&self) -> &[Cell] {
+        &self.cells
+    }
+
+    pub fn cell(&self, module: usize) -> Cell {
+        self.cells[module]
+    }
+
+    pub fn obstacles(&self) -> &[Cell] {
+        &self.obstacles
+    }
+
+    /// Whether `c` is ground or an obstacle.
+    pub fn is_solid(&self, c: Cell) -> bool {
+        c.z < 0 || self.obstacles.binary_search(&c).is_ok()
+    }
+
+    pub fn is_grounded(&self, module: usize) -> bool {
+        self.is_solid(self.cells[module].offset([0, 0, -1]))
+    }
+
+    /// The mean `x` of the modules.
+    pub fn centroid_x(&self) -> f64 {
+        self.cells.iter().map(|c| c.x as f64).sum::<f64>() / self.len() as f64
+    }
+
+    /// What module `module` has around it.
+    #[inline]
+    pub fn around(&self, module: usize) -> Around {
+        let c = self.cells[module];
+        let i = self.grid.index(c);
+        if self.obstacles.is_empty() {
+            self.grid.around::<false>(i, c.z)
+        } else {
+            self.grid.around::<true>(i, c.z)
+        }
+    }
+
+    /// The module's 18-bit observation (K4).
+    pub fn observe(&self, module: usize) -> u32 {
+        self.around(module).observation()
+    }
+
+    /// The moves that would execute for the module now (never NOP).
+    pub fn executable(&self, module: usize) -> ActionSet {
+        let p = self.cells[module];
+        let around = self.around(module);
+        let geometric = around.geometric();
+        if geometric.is_empty() {
+            return geometric;
+        }
+        if !around.links_faces_locally() && !self.rest_connected_slow(module) {
+            return ActionSet::EMPTY;
+        }
+        geometric
+            .iter()
+            .filter(|&a| self.keeps_ground(p, p.offset(a.offset())))
+            .collect()
+    }
+
+    fn keeps_ground(&self, p: Cell, t: Cell) -> bool {
+        let g = |c: Cell| self.is_solid(c.offset([0, 0, -1])) as usize;
+        self.grounded + g(t) - g(p) > 0
+    }
+
+    /// Whether the robot without `module` is face-connected, by a search
+    /// that changes nothing.
+    fn rest_connected_slow(&self, module: usize) -> bool {
+        let p = self.cells[module];
+        let rest: HashSet<Cell> = self.cells.iter().copied().filter(|&c| c != p).collect();
+        let Some(&first) = rest.iter().next() else {
+            return true;
+        };
+        let mut reached = HashSet::from([first]);
+        let mut queue = VecDeque::from([first]);
+        while let Some(c) = queue.pop_front() {
+            for d in FACES {
+                let n = c.offset(d);
+                if rest.contains(&n) && reached.insert(n) {
+                    queue.push_back(n);
+                }
+            }
+        }
+        reached.len() == rest.len()
+    }
+
+    /// Tries `action` for `module`: executes it and returns the new cell,
+    /// or returns `None` for NOP and for a failed action (nothing changes).
+    pub fn try_move(&mut self, module: usize, action: Action) -> Option<Cell> {
+        let around = self.around(module);
+        self.try_move_from(module, action, around)
+    }
+
+    /// [`Robot::try_move`] with what is around the module already read
+    /// (the turn's observation did).
+    #[inline]
+    pub fn try_move_from(&mut self, module: usize, action: Action, around: Around) -> Option<Cell> {
+        if !around.allows(action) {
+            return None;
+        }
+        let p = self.cells[module];
+        let i = self.grid.index(p);
+        let t = p.offset(action.offset());
+        let ti = (i as isize + self.grid.around[bit(action.offset()) as usize]) as usize;
+        let below = self.grid.around[bit([0, 0, -1]) as usize];
+        let g = |k: usize| (self.grid.cells[(k as isize + below) as usize] == SOLID) as usize;
+        let grounded = self.grounded + g(ti) - g(i);
+        if grounded == 0 {
+            return None;
+        }
+        if !around.links_faces_locally() && !self.links_faces(i, around) {
+            return None;
+        }
+        self.grid.cells[i] = EMPTY;
+        self.grid.cells[ti] = MODULE;
+        self.cells[module] = t;
+        self.grounded = grounded;
+        if !self.grid.has_margin(t) {
+            self.regrow();
+        }
+        Some(t)
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn regrow(&mut self) {
+        // The robot was valid in a grid as large less one cell of margin;
+        // past MAX_GRID_CELLS the old grid stays (its margin still holds a
+        // move's reads for the module that is nearest its edge).
+        if let Ok(grid) = Grid::covering(&self.cells, &self.obstacles) {
+            self.grid = grid;
+        }
+    }
+
+    /// Whether the face neighbours of the module at grid index `i` are
+    /// linked without it: a breadth-first search over modules from one of
+    /// them, stopping when all are reached, marks cleared after.
+    #[inline(never)]
+    fn links_faces(&mut self, i: usize, around: Around) -> bool {
+        let offsets: [isize; 6] = FACES.map(|d| self.grid.around[bit(d) as usize]);
+        let cells = &mut self.grid.cells;
+        // The face neighbours are marked as the targets; the first is the start.
+        let mut start = None;
+        let mut missing = 0usize;
+        // Up first: what stands on the mover is most often the smaller
+        // side, which a failing search then exhausts soonest.
+        for f in [4, 0, 1, 2, 3, 5] {
+            let (d, o) = (&FACES[f], offsets[f]);
+            if around.occ >> bit(*d) & 1 != 0 {
+                let k = (i as isize + o) as usize;
+                match start {
+                    None => start = Some(k),
+                    Some(_) => {
+                        cells[k] |= FACE;
+                        missing += 1;
+                    }
+                }
+            }
+        }
+        let start = start.expect("two face neighbours at least");
+        // The queue of modules reached: every module at most once (a
+        // clone's queue starts empty).
+        let queue = &mut self.queue;
+        if queue.len() < self.cells.len() {
+            queue.resize(self.cells.len(), 0);
+        }
+        cells[i] |= SEEN;
+        cells[start] |= SEEN;
+        queue[0] = start;
+        let (mut next, mut len) = (0, 1);
+        'search: while next < len {
+            let j = queue[next];
+            next += 1;
+            for &o in &offsets {
+                let k = (j as isize + o) as usize;
+                let v = cells[k];
+                if v & (MODULE | SEEN) == MODULE {
+                    cells[k] = v | SEEN;
+                    queue[len] = k;
+                    len += 1;
+                    if v & FACE != 0 {
+                        missing -= 1;
+                        if missing == 0 {
+                            break 'search;
+                        }
+                    }
+                }
+            }
+        }
+        cells[i] &= !SEEN;
+        for &k in &queue[..len] {
+            cells[k] &= !SEEN;
+        }
+        for &o in &offsets {
+            let k = (i as isize + o) as usize;
+            cells[k] &= !FACE;
+        }
+        missing == 0
+    }
+
+    /// Permutes the modules over their cells (distributed learners).
+    pub fn shuffle_modules<R: rand::Rng + ?Sized>(&mut self, rng: &mut R) {
+        use rand::seq::SliceRandom;
+        self.cells.shuffle(rng);
+    }
+
+    /// Checks validity from scratch (tests and assertions).
+    pub fn is_valid(&self) -> bool {
+        validate(&self.cells, &self.obstacles).is_ok()
+    }
+}
+
+/// The start block of `n` modules (K5), module `i` at index `i`.
+pub fn block_cells(n: usize) -> Vec<Cell> {
+    if n == 0 {
+        return Vec::new();
+    }
+    let c = (1..=n).take_while(|k| k * k * k <= n).last().unwrap_or(1);
+    let b = (1..=n).take_while(|k| k * k * c <= n).last().unwrap_or(1);
+    let a = n.div_ceil(b * c);
+    (0..n)
+        .map(|i| Cell::new((i % a) as i32, (i / a % b) as i32, (i / (a * b)) as i32))
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn dims(n: usize) -> (i32, i32, i32) {
+        let cells = block_cells(n);
+        let m = |f: fn(&Cell) -> i32| cells.iter().map(f).max().unwrap() + 1;
+        (m(|c| c.x), m(|c| c.y), m(|c| c.z))
+    }
+
+    #[test]
+    fn start_blocks_are_as_documented() {
+        assert_eq!(dims(8), (2, 2, 2));
+        assert_eq!(dims(12), (3, 2, 2));
+        assert_eq!(dims(18), (3, 3, 2));
+        assert_eq!(dims(27), (3, 3, 3));
+        assert_eq!(dims(15), (4, 2, 2));
+        assert_eq!(dims(1), (1, 1, 1));
+        for n in 1..=64 {
+            assert!(Robot::block(n).is_ok(), "{n}");
+        }
+    }
+
+    #[test]
+    fn invalid_robots_are_refused() {
+        let c = |x, y, z| Cell::new(x, y, z);
+        assert_eq!(Robot::new(vec![]).unwrap_err(), InvalidRobot::Empty);
+        assert!(matches!(
+            Robot::new(vec![c(0, 0, 1)]),
+            Err(InvalidRobot::Ungrounded)
+        ));
+        assert!(matches!(
+            Robot::new(vec![c(0, 0, 0), c(1, 1, 0)]),
+            Err(InvalidRobot::Disconnected(..))
+        ));
+        assert!(matches!(
+            Robot::new(vec![c(0, 0, -1)]),
+            Err(InvalidRobot::BelowGround(_))
+        ));
+        let on = Robot::with_obstacles(vec![c(0, 0, 0)], vec![c(0, 0, 0)]);
+        assert!(matches!(on, Err(InvalidRobot::OnObstacle(_))));
+        assert!(
+            Robot::with_obstacles(vec![c(0, 0, 1)], vec![c(0, 0, 0)]).is_ok(),
+            "grounded on an obstacle"
+        );
+    }
+
+    #[test]
+    fn a_pair_rolls_over_itself() {
+        // Two modules side by side: the West one can go over the East one
+        // (convex EU) but not slide (nothing to slide along).
+        let mut r = Robot::new(vec![Cell::new(0, 0, 0), Cell::new(1, 0, 0)]).unwrap();
+        let eu = Action::of_offset([1, 0, 1]).unwrap();
+        assert!(r.executable(0).contains(eu));
+        let names: Vec<&str> = r.executable(0).iter().map(|a| a.name()).collect();
+        assert_eq!(names, ["EN", "ES", "EU"]);
+        assert_eq!(r.try_move(0, eu), Some(Cell::new(1, 0, 1)));
+        assert!(r.is_valid());
+        assert_eq!(
+            r.try_move(1, Action::face(0)),
+            None,
+            "nothing to slide along"
+        );
+    }
+}

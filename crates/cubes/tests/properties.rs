@@ -1,0 +1,192 @@
+//! The cube model against a plain reference written from `docs/cubes.md`
+//! K1–K3, on random robots among random obstacles: the same executable
+//! moves; valid robots after every move; every move undone by its inverse;
+//! the y-mirror; and the 2D model inside it (K8).
+
+use proptest::prelude::*;
+use srmr_cubes::{Action, Cell, Robot, FACES};
+use std::collections::{HashSet, VecDeque};
+
+/// The reference: sets of cells and the rules as the text states them.
+struct Reference {
+    modules: HashSet<Cell>,
+    obstacles: HashSet<Cell>,
+}
+
+impl Reference {
+    fn occ(&self, c: Cell) -> bool {
+        self.modules.contains(&c)
+    }
+    fn solid(&self, c: Cell) -> bool {
+        c.z < 0 || self.obstacles.contains(&c)
+    }
+    fn free(&self, c: Cell) -> bool {
+        !self.occ(c) && !self.solid(c)
+    }
+
+    fn connected(cells: &HashSet<Cell>) -> bool {
+        let Some(&first) = cells.iter().next() else {
+            return true;
+        };
+        let mut seen = HashSet::from([first]);
+        let mut queue = VecDeque::from([first]);
+        while let Some(c) = queue.pop_front() {
+            for d in FACES {
+                let n = c.offset(d);
+                if cells.contains(&n) && seen.insert(n) {
+                    queue.push_back(n);
+                }
+            }
+        }
+        seen.len() == cells.len()
+    }
+
+    fn executes(&self, p: Cell, a: Action) -> bool {
+        if a == Action::NOP {
+            return false;
+        }
+        let o = a.offset();
+        let t = p.offset(o);
+        let geometric = if a.is_face() {
+            self.free(t)
+                && FACES.iter().any(|&e| {
+                    e[0] * o[0] + e[1] * o[1] + e[2] * o[2] == 0
+                        && self.occ(p.offset(e))
+                        && self.occ(p.offset(e).offset(o))
+                })
+        } else {
+            let (d, e) = srmr_cubes::EDGES[a.index() - 7];
+            let (d, e) = (FACES[d], FACES[e]);
+            self.free(t)
+                && (self.occ(p.offset(e)) && self.free(p.offset(d))
+                    || self.occ(p.offset(d)) && self.free(p.offset(e)))
+        };
+        if !geometric {
+            return false;
+        }
+        let mut rest = self.modules.clone();
+        rest.remove(&p);
+        if !Reference::connected(&rest) {
+            return false;
+        }
+        rest.insert(t);
+        rest.iter().any(|&c| self.solid(c.offset([0, 0, -1])))
+    }
+}
+
+/// A robot grown from (0, 0, 0) by `steps` (module, face) choices, among
+/// obstacles at the free cells `obstacles` names (within a small box).
+fn robot(steps: &[(usize, usize)], obstacles: &[(i32, i32, i32)]) -> Robot {
+    let mut cells = vec![Cell::new(0, 0, 0)];
+    for &(m, f) in steps {
+        let c = cells[m % cells.len()].offset(FACES[f % 6]);
+        if c.z >= 0 && !cells.contains(&c) {
+            cells.push(c);
+        }
+    }
+    let obstacles: Vec<Cell> = obstacles
+        .iter()
+        .map(|&(x, y, z)| Cell::new(x, y, z))
+        .filter(|c| !cells.contains(c))
+        .collect();
+    Robot::with_obstacles(cells, obstacles).expect("grown robots are valid")
+}
+
+fn reference(r: &Robot) -> Reference {
+    Reference {
+        modules: r.cells().iter().copied().collect(),
+        obstacles: r.obstacles().iter().copied().collect(),
+    }
+}
+
+fn growth() -> impl Strategy<Value = Vec<(usize, usize)>> {
+    prop::collection::vec((0..64usize, 0..6usize), 1..24)
+}
+
+fn scattered() -> impl Strategy<Value = Vec<(i32, i32, i32)>> {
+    prop::collection::vec((-4..6i32, -4..5i32, 0..4i32), 0..10)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn moves_are_the_references_and_keep_the_robot_valid(
+        steps in growth(),
+        obstacles in scattered(),
+        turns in prop::collection::vec((0..64usize, 0..19usize), 1..60),
+    ) {
+        let mut r = robot(&steps, &obstacles);
+        for (m, a) in turns {
+            let m = m % r.len();
+            let reference = reference(&r);
+            let p = r.cell(m);
+            let want: Vec<Action> = Action::all().filter(|&a| reference.executes(p, a)).collect();
+            let got: Vec<Action> = r.executable(m).iter().collect();
+            prop_assert_eq!(&got, &want, "module {} at {}", m, p);
+            let a = Action::from_index(a).unwrap();
+            let moved = r.try_move(m, a);
+            prop_assert_eq!(moved.is_some(), want.contains(&a));
+            prop_assert!(r.is_valid());
+            if let Some(t) = moved {
+                prop_assert_eq!(t, p.offset(a.offset()));
+                prop_assert!(r.executable(m).contains(a.inverse()), "{} undone by {}", a, a.inverse());
+            }
+        }
+    }
+
+    #[test]
+    fn the_y_mirror_maps_moves_onto_moves(steps in growth(), obstacles in scattered()) {
+        let r = robot(&steps, &obstacles);
+        let m = Robot::with_obstacles(
+            r.cells().iter().map(|c| c.mirrored()).collect(),
+            r.obstacles().iter().map(|c| c.mirrored()).collect(),
+        ).unwrap();
+        for i in 0..r.len() {
+            let mirrored: Vec<Action> = {
+                let mut v: Vec<Action> = r.executable(i).iter().map(Action::mirrored).collect();
+                v.sort();
+                v
+            };
+            let got: Vec<Action> = m.executable(i).iter().collect();
+            prop_assert_eq!(got, mirrored);
+        }
+    }
+
+    #[test]
+    fn a_plane_robot_moves_as_the_2d_model(
+        steps in prop::collection::vec((0..64usize, 0..4usize), 1..20),
+        turns in prop::collection::vec((0..64usize, 0..9usize), 1..40),
+    ) {
+        // Grow in the plane: 2D cells (x, y) are 3D (x, 0, y).
+        let mut flat = vec![srmr_lattice::Cell::new(0, 0)];
+        for &(m, f) in &steps {
+            let (dx, dy) = [(1, 0), (-1, 0), (0, 1), (0, -1)][f];
+            let c = flat[m % flat.len()].offset((dx, dy));
+            if c.y >= 0 && !flat.contains(&c) {
+                flat.push(c);
+            }
+        }
+        let mut two = srmr_lattice::Robot::new(flat.clone()).unwrap();
+        let mut three = Robot::new(flat.iter().map(|c| Cell::new(c.x, 0, c.y)).collect()).unwrap();
+        let lift = |a: srmr_lattice::Action| {
+            let (dx, dy) = a.offset();
+            Action::of_offset([dx, 0, dy]).unwrap()
+        };
+        for (m, a) in turns {
+            let m = m % two.len();
+            let plane: Vec<Action> = {
+                let mut v: Vec<Action> = two.executable(m).iter().map(lift).collect();
+                v.sort();
+                v
+            };
+            let in_plane: Vec<Action> =
+                three.executable(m).iter().filter(|a| a.offset()[1] == 0).collect();
+            prop_assert_eq!(in_plane, plane);
+            let a = srmr_lattice::Action::ALL[a];
+            let moved2 = two.try_move(m, a).map(|c| Cell::new(c.x, 0, c.y));
+            let moved3 = three.try_move(m, lift(a));
+            prop_assert_eq!(moved2, moved3);
+        }
+    }
+}
