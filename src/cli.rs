@@ -86,7 +86,10 @@ pub struct WorldCommandArgs {
 #[derive(Args, Debug)]
 pub struct InspectArgs {
     /// Shape file: one line per row, top row first, `#` a module, `X` an
-    /// obstacle, `.` or space empty.
+    /// obstacle, `.` or space empty. Or a JSON cell list, `{"cells": [[x,
+    /// y, z], ...], "obstacles": [...]}` (3D, docs/cubes.md) or of `[x, y]`
+    /// (2D), reported as JSON: each module's cell, the offsets it sees and
+    /// the target of every move that would execute.
     pub shape: PathBuf,
     /// Print JSON instead of the picture and table.
     #[arg(long)]

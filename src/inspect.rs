@@ -23,6 +23,13 @@ struct ModuleReport {
 }
 
 pub fn run(args: &InspectArgs, out: &mut dyn std::io::Write) -> Result<()> {
+    // A JSON cell list (2D or 3D) has a report of its own, always JSON.
+    let text = srmr_lattice::InputError::read(&args.shape, srmr_lattice::limits::MAX_TEXT_BYTES)?;
+    if crate::cells::is_cell_list(&args.shape, &text) {
+        let name = args.shape.display().to_string();
+        writeln!(out, "{}", crate::cells::inspect(&name, &text)?)?;
+        return Ok(());
+    }
     let robot = Shape::read(&args.shape)?.into_robot();
     let executable = robot.executable_all();
     let report = Report {

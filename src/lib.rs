@@ -11,6 +11,7 @@
 //! ```
 
 mod adapt;
+mod cells;
 mod cli;
 mod config;
 mod controller;

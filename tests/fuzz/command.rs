@@ -69,6 +69,8 @@ pub enum Kind {
     Config,
     Policy,
     Adapt,
+    /// JSON cell lists, 2D and 3D.
+    Cells,
 }
 
 /// Whole numbers that are small and valid, zero, past `limit`, and not
@@ -99,6 +101,7 @@ fn input(kind: Kind) -> impl Strategy<Value = Arg> {
         Kind::Config => seeds().configs.len(),
         Kind::Policy => seeds().policies.len(),
         Kind::Adapt => seeds().adapts.len(),
+        Kind::Cells => seeds().cell_lists.len(),
     };
     prop_oneof![
         8 => (0..seeds, prop::collection::vec(edit(), 0..3)).prop_map(move |(k, e)| Arg::Input(kind, k, e)),
@@ -282,7 +285,8 @@ pub fn command_line() -> impl Strategy<Value = Vec<Arg>> {
         ]
         .concat()
     });
-    let inspect = (input(Kind::Shape), prop::bool::ANY).prop_map(|(s, json)| {
+    let shape_or_cells = prop_oneof![input(Kind::Shape), input(Kind::Cells)];
+    let inspect = (shape_or_cells, prop::bool::ANY).prop_map(|(s, json)| {
         let mut a = vec![Arg::Text("inspect".into()), s];
         if json {
             a.push(Arg::Text("--json".into()));
@@ -481,6 +485,7 @@ pub fn materialize(args: &[Arg], dir: &Path, s: &Seeds) -> Vec<String> {
                     Kind::Config => (&s.configs, "toml"),
                     Kind::Policy => (&s.policies, "json"),
                     Kind::Adapt => (&s.adapts, "toml"),
+                    Kind::Cells => (&s.cell_lists, "json"),
                 };
                 made += 1;
                 let p = dir.join(format!("input{made}.{ext}"));

@@ -16,6 +16,8 @@ pub struct Seeds {
     pub policies: Vec<Vec<u8>>,
     /// `srmr adapt` configs.
     pub adapts: Vec<Vec<u8>>,
+    /// JSON cell lists for `srmr inspect`, 3D and 2D.
+    pub cell_lists: Vec<Vec<u8>>,
     pub experiments: Vec<Vec<u8>>,
     pub tunings: Vec<Vec<u8>>,
     pub paper: Vec<Vec<u8>>,
@@ -107,8 +109,14 @@ fn make_seeds() -> Seeds {
         b"mode = \"distributed\"\nmodules = 6\nepisodes = 9\nsteps = 4\n[adapt]\nsmooth = 3\n[[change]]\nepisode = 3\nadd = [[0, 2]]\n[[change]]\nepisode = 6\nremove = [6]\n".to_vec(),
         b"modules = 4\nepisodes = 6\nsteps = 4\n[adapt]\nregime = \"long-run\"\noffline = 3\nsmooth = 2\n[[change]]\nstep = 8\nterrain = \"step:height=1\"\n[[change]]\nstep = 16\ntask = \"goal:x=-3,y=0\"\n".to_vec(),
     ];
+    let cell_lists = vec![
+        br#"{"cells": [[0, 0, 0], [1, 0, 0], [1, 0, 1], [0, 1, 0]], "obstacles": [[3, 0, 0]]}"#
+            .to_vec(),
+        br#"{"cells": [[0, 0], [1, 0], [1, 1]], "obstacles": [[3, 0]]}"#.to_vec(),
+    ];
     Seeds {
         adapts,
+        cell_lists,
         shapes: read_all(&root().join("tests/shapes"), "shape"),
         rules: vec![std::fs::read(root().join("crates/control/rules/hand.rules")).unwrap()],
         configs,

@@ -9,6 +9,8 @@
 //! - [`animation_gif`]: one GIF frame per [`Frame`], labelled the same way
 //!   above the world; frames after the first store only the pixels that
 //!   changed, so long runs stay small.
+//! - [`cube_strip_svg`]: robots of sliding cubes (`docs/cubes.md`), each
+//!   [`CubeFrame`] a cabinet view with hidden faces painted over.
 //! - [`learning_curves_svg`] / [`learning_curves_png`]: a [`CurveFigure`]
 //!   of learning curves ([`Series`]) with standard-error bars, as in the
 //!   paper's figures 6, 7 and 10.
@@ -59,6 +61,7 @@
 //! ```
 
 mod animation;
+mod cubes;
 mod curves;
 mod delta;
 mod error;
@@ -74,6 +77,7 @@ mod style;
 mod text;
 
 pub use animation::{animation_gif, frame_rgb};
+pub use cubes::{cube_strip_svg, CubeFrame};
 pub use curves::{
     learning_curves_png, learning_curves_svg, CurveFigure, Series, CURVE_SIZE, DODGE_PX,
 };
