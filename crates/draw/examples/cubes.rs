@@ -1,9 +1,11 @@
-//! A film strip of 27 sliding cubes under the random controller:
-//! `cargo run -p srmr-draw --example cubes -- OUT.svg [SEED]`.
+//! Film strips of sliding cubes: `cargo run --release -p srmr-draw --example
+//! cubes -- OUT.svg [random|learned] [SEED]`: 27 cubes under the random
+//! controller, or 8 cubes under GAPS after 50,000 episodes.
 
 use srmr_cubes::{Cell, Episode, Observer, Robot, Uniform};
 use srmr_draw::{cube_strip_svg, CubeFrame, Style};
 use srmr_lattice::stream;
+use srmr_learn::{run_cubes, train_cubes, LearnConfig};
 
 /// Every 10th step's cells.
 struct Frames(Vec<CubeFrame>);
@@ -33,11 +35,34 @@ impl Observer for Frames {
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let out = args.next().unwrap_or_else(|| "cubes.svg".into());
+    let learned = args.next().is_some_and(|a| a == "learned");
     let seed = args.next().map_or(Ok(0), |s| s.parse())?;
-    let mut robot = Robot::block(27)?;
     let mut frames = Frames(Vec::new());
-    let r = Episode::default().run(&mut robot, &mut Uniform, &mut stream(seed, 0), &mut frames);
+    let (episode, mut rng) = (Episode::default(), stream(seed, 0));
+    let reward = if learned {
+        let config = LearnConfig {
+            modules: 8,
+            episodes: 50_000,
+            ..LearnConfig::default()
+        }
+        .resolve()?;
+        let trained = train_cubes(&config, seed);
+        let mut robot = Robot::block(8)?;
+        run_cubes(
+            &trained.policies,
+            &mut robot,
+            &episode,
+            &mut rng,
+            &mut frames,
+        )
+        .reward()
+    } else {
+        let mut robot = Robot::block(27)?;
+        episode
+            .run(&mut robot, &mut Uniform, &mut rng, &mut frames)
+            .reward()
+    };
     std::fs::write(&out, cube_strip_svg(&frames.0, &[], &Style::default()))?;
-    println!("reward {:.2}; wrote {out}", r.reward());
+    println!("reward {reward:.2}; wrote {out}");
     Ok(())
 }

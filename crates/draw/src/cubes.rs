@@ -1,5 +1,5 @@
-//! Robots of sliding cubes (`docs/cubes.md`) as SVG film strips: each
-//! frame a cabinet view (East to the right, up up, depth `+y` to the upper
+//! Robots of sliding cubes (`docs/cubes.md`) as SVG film strips: frames
+//! stacked, each a cabinet view (East to the right, up up, depth `+y` to the upper
 //! right), cubes drawn back to front so that faces hidden by nearer cubes
 //! are painted over; modules coloured as in 2D, obstacles grey.
 
@@ -37,7 +37,7 @@ fn shade(c: RGBColor, f: f64) -> RGBColor {
     }
 }
 
-/// The frames side by side as SVG, among `obstacles`, each labelled `t = step`.
+/// The frames stacked as SVG, among `obstacles`, each labelled `t = step`.
 pub fn cube_strip_svg(frames: &[CubeFrame], obstacles: &[[i32; 3]], style: &Style) -> String {
     let s = style.cell_px.max(4) as f64;
     let all = || frames.iter().flat_map(|f| f.cells.iter()).chain(obstacles);
@@ -48,18 +48,18 @@ pub fn cube_strip_svg(frames: &[CubeFrame], obstacles: &[[i32; 3]], style: &Styl
     let depth = (y1 - y0 + 1) as f64 * DEPTH;
     let fw = (x1 - x0 + 1) as f64 + depth;
     let fh = (z1 + 1) as f64 + depth;
-    let label = style.font_px as f64 * 1.6;
-    let (w, h) = (
-        (frames.len() as f64 * (fw + GAP)) * s + GAP * s,
-        fh * s + label + 2.0 * s,
-    );
+    // Frames stacked, each a row with its `t = step` label on the left, as
+    // the 2D film strips are.
+    let label = style.font_px as f64 * 4.0;
+    let row = (fh + GAP) * s;
+    let (w, h) = (label + (fw + GAP) * s, frames.len() as f64 * row + GAP * s);
     let mut svg = format!(
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w:.0}" height="{h:.0}" viewBox="0 0 {w:.0} {h:.0}"><rect width="100%" height="100%" fill="{}"/>"#,
         hex(style.background)
     );
     for (k, frame) in frames.iter().enumerate() {
-        let ox = GAP * s + k as f64 * (fw + GAP) * s;
-        let base = label + (fh + 0.5) * s;
+        let ox = label;
+        let base = GAP * s + k as f64 * row + fh * s;
         // Screen point of lattice corner (x, y, z).
         let at = |x: f64, y: f64, z: f64| {
             (
@@ -70,8 +70,8 @@ pub fn cube_strip_svg(frames: &[CubeFrame], obstacles: &[[i32; 3]], style: &Styl
         let _ = write!(
             svg,
             r#"<text x="{:.1}" y="{:.1}" font-family="DejaVu Sans, sans-serif" font-size="{}" fill="{}">t = {}</text>"#,
-            ox,
-            style.font_px as f64 * 1.1,
+            style.font_px as f64 * 0.5,
+            base - fh * s / 2.0 + style.font_px as f64 * 0.35,
             style.font_px,
             hex(style.text),
             frame.step

@@ -243,7 +243,7 @@ pub const INV_FACTORIAL: [f64; 14] = [
 
 /// `e^x` within two ulps for `-708 <= x <= 709`; zero below.
 #[inline(always)]
-fn exp(x: f64) -> f64 {
+pub(crate) fn exp(x: f64) -> f64 {
     let underflow = x < MIN;
     let x = if underflow { MIN } else { x };
     // x = k ln 2 + r with k = round(x / ln 2), so e^x = 2^k e^r.

@@ -1,0 +1,313 @@
+//! GAPS in the sliding-cube model (`docs/cubes.md`): tabular Boltzmann
+//! policies over the 18-bit observation whose parameters are kept only for
+//! the observations met (2^18 × 19 would be 5 M per policy), centralized
+//! (one policy, the robot's reward) or distributed (one per module, its own
+//! reward, modules permuted over the start cells before every episode), with
+//! the schedules and initial noise of the 2D learner.
+
+use crate::config::{Init, LearnConfig, Learner, Mode};
+use crate::softmax::exp;
+use rand::{Rng, RngExt};
+use rustc_hash::FxHashMap;
+use srmr_cubes::{Action, Controller, Episode, Robot, Turn};
+
+const A: usize = Action::COUNT;
+
+/// One observation's parameters, probabilities and counts.
+#[derive(Clone, Debug, PartialEq)]
+struct Row {
+    obs: u32,
+    theta: [f64; A],
+    p: [f64; A],
+    /// Running sums of `p` over the first 18 actions: a uniform number's
+    /// action is how many of them it is at or above.
+    cum: [f64; A - 1],
+    /// `p` and `cum` are those of `theta` at the policy's beta.
+    fresh: bool,
+    counts: [u32; A],
+    met: bool,
+}
+
+/// A tabular Boltzmann policy over the 18-bit observation, stored sparsely:
+/// an observation never met has all parameters zero (uniform probabilities).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CubePolicy {
+    pub beta: f64,
+    index: FxHashMap<u32, usize>,
+    rows: Vec<Row>,
+    /// Rows met this episode.
+    visited: Vec<usize>,
+}
+
+impl CubePolicy {
+    pub fn new(beta: f64) -> CubePolicy {
+        CubePolicy {
+            beta,
+            ..CubePolicy::default()
+        }
+    }
+
+    /// Observations with parameters of their own.
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// `theta(o, .)` (zeros for an observation never met).
+    pub fn theta(&self, o: u32) -> [f64; A] {
+        self.index.get(&o).map_or([0.0; A], |&i| self.rows[i].theta)
+    }
+
+    /// `pi(. | o)` at the policy's beta.
+    pub fn probabilities(&self, o: u32) -> [f64; A] {
+        boltzmann(&self.theta(o), self.beta).0
+    }
+
+    /// The row of `o`, made (with `init` noise from `rng`) when first met.
+    fn row<R: Rng + ?Sized>(&mut self, o: u32, init: f64, rng: &mut R) -> usize {
+        if let Some(&i) = self.index.get(&o) {
+            return i;
+        }
+        let theta = if init > 0.0 {
+            std::array::from_fn(|_| rng.random_range(-init..=init))
+        } else {
+            [0.0; A]
+        };
+        self.rows.push(Row {
+            obs: o,
+            theta,
+            p: [0.0; A],
+            cum: [0.0; A - 1],
+            fresh: false,
+            counts: [0; A],
+            met: false,
+        });
+        self.index.insert(o, self.rows.len() - 1);
+        self.rows.len() - 1
+    }
+
+    /// Draws `o`'s action and, when `learning`, counts it.
+    #[inline]
+    fn act<R: Rng + ?Sized>(&mut self, o: u32, init: f64, learning: bool, rng: &mut R) -> Action {
+        let i = self.row(o, init, rng);
+        let beta = self.beta;
+        let row = &mut self.rows[i];
+        if !row.fresh {
+            (row.p, row.cum) = boltzmann(&row.theta, beta);
+            row.fresh = true;
+        }
+        let u: f64 = rng.random();
+        let a = row.cum.iter().map(|&c| (u >= c) as usize).sum::<usize>();
+        if learning {
+            row.counts[a] += 1;
+            if !row.met {
+                row.met = true;
+                self.visited.push(i);
+            }
+        }
+        Action::from_index(a).expect("one of 19")
+    }
+
+    /// `theta += alpha * reward * (C(o, .) - pi(. | o) N(o))` over the
+    /// observations met this episode; their counts start again.
+    fn update(&mut self, alpha: f64, reward: f64) {
+        for &i in &self.visited {
+            let row = &mut self.rows[i];
+            let n: u32 = row.counts.iter().sum();
+            if reward != 0.0 {
+                for a in 0..A {
+                    row.theta[a] += alpha * reward * (row.counts[a] as f64 - row.p[a] * n as f64);
+                }
+                row.fresh = false;
+            }
+            row.counts = [0; A];
+            row.met = false;
+        }
+        self.visited.clear();
+    }
+
+    /// The most probable action of `o` (the first of the most probable).
+    pub fn greedy(&self, o: u32) -> Action {
+        let theta = self.theta(o);
+        let best = (0..A).fold(0, |b, a| if theta[a] > theta[b] { a } else { b });
+        Action::from_index(best).expect("one of 19")
+    }
+
+    /// The observations with parameters, and the parameters, in the order met.
+    pub fn rows(&self) -> impl Iterator<Item = (u32, &[f64; A])> {
+        self.rows.iter().map(|r| (r.obs, &r.theta))
+    }
+}
+
+/// Probabilities and the running sums a uniform number is compared with.
+fn boltzmann(theta: &[f64; A], beta: f64) -> ([f64; A], [f64; A - 1]) {
+    let max = theta.iter().fold(f64::NEG_INFINITY, |m, &t| m.max(t));
+    let e: [f64; A] = std::array::from_fn(|a| exp(beta * (theta[a] - max)));
+    let total: f64 = e.iter().sum();
+    let p = e.map(|v| v / total);
+    let mut running = 0.0;
+    let mut cum = [0.0; A - 1];
+    for (a, c) in cum.iter_mut().enumerate() {
+        running += e[a];
+        *c = running / total;
+    }
+    (p, cum)
+}
+
+/// The controller of an episode: module `i` acts by policy `i` (or the one
+/// policy), counting when learning.
+struct Actor<'a> {
+    policies: &'a mut [CubePolicy],
+    init: f64,
+    learning: bool,
+}
+
+impl Controller for Actor<'_> {
+    #[inline]
+    fn choose<R: Rng + ?Sized>(&mut self, turn: &Turn<'_>, rng: &mut R) -> Action {
+        let k = if self.policies.len() == 1 {
+            0
+        } else {
+            turn.module
+        };
+        self.policies[k].act(turn.observation(), self.init, self.learning, rng)
+    }
+}
+
+/// What a 3D trial learned: its policies and the reward of every episode.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CubeTrained {
+    pub policies: Vec<CubePolicy>,
+    pub curve: Vec<f64>,
+}
+
+/// Why a config cannot run in 3D yet.
+pub fn check_cubes(config: &LearnConfig) -> Result<(), String> {
+    let d = LearnConfig::default();
+    if config.learner != Learner::Gaps
+        || config.observation != d.observation
+        || config.prescreen
+        || config.support != d.support
+        || config.incremental != d.incremental
+        || config.partial_policy
+        || !config.world.is_flat()
+        || !config.task.is_default()
+    {
+        return Err("3D learning is tabular GAPS (centralized or distributed) rolling East on flat ground, so far: no llgaps, q-learning, sarsa, observation, prescreen, support, incremental, partial_policy, world or task".into());
+    }
+    Ok(())
+}
+
+/// A 3D learning trial (`config` checked by [`check_cubes`]) on the start
+/// block of `config.modules` cubes, from `stream(seed, 0)`.
+pub fn train_cubes(config: &LearnConfig, seed: u64) -> CubeTrained {
+    let mut rng = srmr_lattice::stream(seed, 0);
+    let (alpha, beta) = (config.alpha(), config.beta());
+    let n = if config.mode == Mode::Distributed {
+        config.modules
+    } else {
+        1
+    };
+    let mut policies = vec![CubePolicy::new(beta.at(0)); n];
+    let init = if config.init == Init::Uniform {
+        config.init_scale
+    } else {
+        0.0
+    };
+    let start = Robot::block(config.modules).expect("a checked size");
+    let episode = Episode {
+        steps: config.steps,
+        order: config.order,
+    };
+    let mut curve = Vec::with_capacity(config.episodes as usize);
+    for e in 0..config.episodes {
+        let b = beta.at(e);
+        for p in &mut policies {
+            if p.beta != b {
+                p.beta = b;
+                p.rows.iter_mut().for_each(|r| r.fresh = false);
+            }
+        }
+        let mut robot = start.clone();
+        if n > 1 {
+            robot.shuffle_modules(&mut rng);
+        }
+        let result = {
+            let mut actor = Actor {
+                policies: &mut policies,
+                init,
+                learning: true,
+            };
+            episode.run(&mut robot, &mut actor, &mut rng, &mut ())
+        };
+        let a = alpha.at(e);
+        if n == 1 {
+            policies[0].update(a, result.reward());
+        } else {
+            for (p, &d) in policies.iter_mut().zip(&result.displacement) {
+                p.update(a, d as f64);
+            }
+        }
+        curve.push(result.reward());
+    }
+    let final_beta = beta.at(config.episodes);
+    for p in &mut policies {
+        p.beta = final_beta;
+        p.rows.iter_mut().for_each(|r| r.fresh = false);
+    }
+    CubeTrained { policies, curve }
+}
+
+/// One run of learned policies (sampled at their beta, nothing learned) on
+/// `robot`, watched by `observer`; distributed policies are first permuted
+/// over the robot's cells.
+pub fn run_cubes<R: Rng + ?Sized, O: srmr_cubes::Observer>(
+    policies: &[CubePolicy],
+    robot: &mut Robot,
+    episode: &Episode,
+    rng: &mut R,
+    observer: &mut O,
+) -> srmr_cubes::EpisodeResult {
+    let mut policies = policies.to_vec();
+    if policies.len() > 1 {
+        robot.shuffle_modules(rng);
+    }
+    let mut actor = Actor {
+        policies: &mut policies,
+        init: 0.0,
+        learning: false,
+    };
+    episode.run(robot, &mut actor, rng, observer)
+}
+
+/// Test runs: the reward of each of `runs` runs of `steps` steps from the
+/// start block of `modules`, run `k` from `stream(seed, k)`.
+pub fn test_cubes(
+    policies: &[CubePolicy],
+    modules: usize,
+    steps: usize,
+    runs: u64,
+    seed: u64,
+) -> Vec<f64> {
+    let start = Robot::block(modules).expect("a checked size");
+    let episode = Episode {
+        steps,
+        ..Episode::default()
+    };
+    (0..runs)
+        .map(|k| {
+            let mut robot = start.clone();
+            run_cubes(
+                policies,
+                &mut robot,
+                &episode,
+                &mut srmr_lattice::stream(seed, k),
+                &mut (),
+            )
+            .reward()
+        })
+        .collect()
+}
