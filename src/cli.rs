@@ -179,6 +179,9 @@ pub struct TrainArgs {
     /// centralized or distributed.
     #[arg(long)]
     pub mode: Option<String>,
+    /// 2 (sliding squares, the paper's) or 3 (sliding cubes, docs/cubes.md).
+    #[arg(long, value_name = "D")]
+    pub dimensions: Option<u8>,
     #[command(flatten)]
     pub world: WorldArgs,
     /// Seed of the trial.

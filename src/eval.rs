@@ -39,6 +39,9 @@ pub fn run(args: &EvalArgs, out: &mut dyn Write) -> Result<()> {
             args.runs
         );
     }
+    if let Some(file) = args.controller.policy.as_deref().and_then(cube_policy) {
+        return eval_cubes(args, &file?, out);
+    }
     let chosen = AnyController::from_args(&args.controller)?;
     let config = RunConfig::from_args(&args.run, &chosen)?;
     let mut sampled = chosen.controller;
@@ -105,6 +108,78 @@ pub fn run(args: &EvalArgs, out: &mut dyn Write) -> Result<()> {
             report.steps,
             report.order,
             report.seed
+        )?;
+    }
+    Ok(())
+}
+
+/// A 3D policy file (docs/cubes.md), read and checked, when `path` holds
+/// one (its config has `dimensions = 3`).
+fn cube_policy(path: &std::path::Path) -> Option<Result<srmr_learn::CubePolicyFile>> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let value: serde_json::Value = serde_json::from_str(&text).ok()?;
+    (value["config"]["dimensions"] == 3)
+        .then(|| srmr_learn::CubePolicyFile::read(path).map_err(Into::into))
+}
+
+#[derive(Serialize)]
+struct CubeEval {
+    mean_reward: f64,
+    sd_reward: f64,
+    modules: usize,
+    steps: usize,
+    seed: u64,
+    rewards: Vec<f64>,
+}
+
+/// `srmr eval --policy CUBES.json`: test runs of a 3D policy on its start
+/// block (`--steps`, `--seed`, `--runs`; the other run options are 2D's).
+fn eval_cubes(
+    args: &EvalArgs,
+    file: &srmr_learn::CubePolicyFile,
+    out: &mut dyn Write,
+) -> Result<()> {
+    let r = &args.run;
+    if r.shape.is_some() || r.world.world.is_some() || r.world.task.is_some() || r.order.is_some() {
+        bail!("a 3D policy is tested on its own start block, flat, rolling East, shuffled: --shape, --world, --task and --order are for 2D");
+    }
+    if r.modules.is_some_and(|m| m != file.config.modules)
+        && file.config.mode == srmr_learn::Mode::Distributed
+    {
+        bail!(
+            "--modules: a distributed policy has one policy per module ({})",
+            file.config.modules
+        );
+    }
+    let modules = r.modules.unwrap_or(file.config.modules);
+    if srmr_cubes::Robot::block(modules).is_err() {
+        bail!("--modules {modules}: too many cubes for srmr's grid");
+    }
+    let steps = r.steps.unwrap_or(file.config.test.steps);
+    if steps > srmr_lattice::limits::MAX_STEPS {
+        bail!(
+            "--steps must be at most {}",
+            srmr_lattice::limits::MAX_STEPS
+        );
+    }
+    let rewards = srmr_learn::test_cubes(&file.policies(), modules, steps, args.runs, r.seed);
+    let (mean, sd) = (srmr_learn::mean(&rewards), srmr_learn::sd(&rewards));
+    if args.json {
+        let report = CubeEval {
+            mean_reward: mean,
+            sd_reward: sd,
+            modules,
+            steps,
+            seed: r.seed,
+            rewards,
+        };
+        serde_json::to_writer(&mut *out, &report)?;
+        writeln!(out)?;
+    } else {
+        writeln!(
+            out,
+            "reward {mean:.3} ± {sd:.3} (sd) over {} runs  ({modules} cubes, {steps} steps, seed {})",
+            args.runs, r.seed
         )?;
     }
     Ok(())

@@ -18,6 +18,7 @@ pub fn run(args: &TrainArgs, out: &mut dyn Write) -> Result<()> {
         ("modules", args.modules.map(|v| v.to_string())),
         ("episodes", args.episodes.map(|v| v.to_string())),
         ("steps", args.steps.map(|v| v.to_string())),
+        ("dimensions", args.dimensions.map(|v| v.to_string())),
     ];
     overrides.extend(
         flags
@@ -49,6 +50,9 @@ pub fn run(args: &TrainArgs, out: &mut dyn Write) -> Result<()> {
     if args.check {
         write!(out, "{}", toml::to_string(&config)?)?;
         return Ok(());
+    }
+    if config.dimensions == 3 {
+        return train_cubes(args, &config, policy_out, curve_out, &curve_path, out);
     }
     let world = config.world();
 
@@ -96,6 +100,56 @@ pub fn run(args: &TrainArgs, out: &mut dyn Write) -> Result<()> {
         args.seed,
         last.len(),
         last.iter().sum::<f64>() / last.len() as f64
+    )?;
+    writeln!(
+        out,
+        "wrote {} and {}",
+        args.out.display(),
+        curve_path.display()
+    )?;
+    Ok(())
+}
+
+/// A 3D trial (`dimensions = 3`, docs/cubes.md): the cube policy file and
+/// the curve.
+fn train_cubes(
+    args: &TrainArgs,
+    config: &srmr_learn::LearnConfig,
+    mut policy_out: Output,
+    mut curve_out: Output,
+    curve_path: &std::path::Path,
+    out: &mut dyn Write,
+) -> Result<()> {
+    let started = Instant::now();
+    let trained = srmr_learn::train_cubes(config, args.seed);
+    let secs = started.elapsed().as_secs_f64();
+    let file = srmr_learn::CubePolicyFile::new(config.clone(), args.seed, &trained.policies);
+    policy_out.write(file.to_json().as_bytes())?;
+    let (alpha, beta) = (config.alpha(), config.beta());
+    let points: Vec<CurvePoint> = trained
+        .curve
+        .iter()
+        .enumerate()
+        .map(|(e, &reward)| CurvePoint {
+            episode: e as u64,
+            reward,
+            alpha: alpha.at(e as u64),
+            beta: beta.at(e as u64),
+            modules: config.modules,
+        })
+        .collect();
+    curve_out.write(curve_csv(&points).as_bytes())?;
+    commit_all(vec![policy_out, curve_out])?;
+    let last: Vec<f64> = trained.curve.iter().rev().take(100).copied().collect();
+    writeln!(
+        out,
+        "trained gaps on {} cubes (3D), {} episodes in {:.1} s (seed {}); mean reward of the last {} episodes {:.2}",
+        config.modules,
+        config.episodes,
+        secs,
+        args.seed,
+        last.len(),
+        last.iter().sum::<f64>() / last.len().max(1) as f64
     )?;
     writeln!(
         out,

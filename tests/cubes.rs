@@ -78,3 +78,145 @@ fn bad_lists_are_refused_with_a_reason() {
         assert!(!err.contains("panicked"), "{err}");
     }
 }
+
+fn srmr(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
+    Command::cargo_bin("srmr")
+        .unwrap()
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn train_and_eval_in_three_dimensions() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let train = |out: &str| {
+        srmr(
+            d,
+            &[
+                "train",
+                "--dimensions",
+                "3",
+                "--modules",
+                "8",
+                "--episodes",
+                "3000",
+                "--quiet",
+                "--out",
+                out,
+            ],
+        )
+    };
+    let o = train("a.json");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("8 cubes (3D)"));
+    assert!(train("b.json").status.success());
+    let read = |f: &str| std::fs::read(d.join(f)).unwrap();
+    assert_eq!(read("a.json"), read("b.json"), "same seed, same file");
+    assert_eq!(read("a.curve.csv"), read("b.curve.csv"));
+    let file: Value = serde_json::from_slice(&read("a.json")).unwrap();
+    assert_eq!(file["config"]["dimensions"], 3);
+    assert_eq!(
+        file["policies"][0]["rows"][0][1].as_array().unwrap().len(),
+        19
+    );
+    let e = srmr(d, &["eval", "--policy", "a.json", "--runs", "20", "--json"]);
+    assert!(e.status.success(), "{}", String::from_utf8_lossy(&e.stderr));
+    let report: Value = serde_json::from_slice(&e.stdout).unwrap();
+    assert_eq!(report["modules"], 8);
+    assert_eq!(report["rewards"].as_array().unwrap().len(), 20);
+    // Refused: a 3D config with what 3D does not have yet, a 2D option on a 3D policy.
+    let bad = srmr(
+        d,
+        &[
+            "train",
+            "--dimensions",
+            "3",
+            "--set",
+            "prescreen=true",
+            "--quiet",
+        ],
+    );
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("dimensions"));
+    let bad = srmr(
+        d,
+        &["eval", "--policy", "a.json", "--world", "step:height=1"],
+    );
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("2D"));
+    let bad = srmr(d, &["train", "--dimensions", "4", "--quiet"]);
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("2 or 3"));
+}
+
+#[test]
+fn a_3d_policy_is_refused_by_the_2d_commands_with_a_reason() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let o = srmr(
+        d,
+        &[
+            "train",
+            "--dimensions",
+            "3",
+            "--modules",
+            "4",
+            "--episodes",
+            "50",
+            "--quiet",
+            "--out",
+            "c.json",
+        ],
+    );
+    assert!(o.status.success());
+    for args in [
+        &["play", "--policy", "c.json"][..],
+        &["rules", "c.json"],
+        &["export", "c.json", "--c", "out"],
+    ] {
+        let o = srmr(d, args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains("a 3D policy"),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+}
+
+#[test]
+fn what_runs_2d_only_refuses_a_3d_config() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(
+        d.join("a.toml"),
+        "dimensions = 3\nmodules = 8\n[[change]]\nepisode = 5000\nfail = 1\n",
+    )
+    .unwrap();
+    let o = srmr(d, &["adapt", "a.toml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("2D trials only"));
+    std::fs::create_dir(d.join("cat")).unwrap();
+    std::fs::write(
+        d.join("cat/x.toml"),
+        "id = \"x\"\ntitle = \"t\"\npaper = \"p\"\n[[conditions]]\nname = \"a\"\ndimensions = 3\n",
+    )
+    .unwrap();
+    let o = srmr(
+        d,
+        &[
+            "reproduce",
+            "--catalogue",
+            "cat",
+            "--scale",
+            "tiny",
+            "--out",
+            "r",
+            "--quiet",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("x.toml:6"));
+}

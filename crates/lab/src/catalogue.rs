@@ -495,6 +495,12 @@ impl Experiment {
                         .map_err(|e: toml::de::Error| {
                             at(&name, format!("condition `{name}`: {}", e.message().trim()))
                         })?;
+                if config.dimensions != 2 {
+                    return Err(at(
+                        "dimensions",
+                        format!("condition `{name}`: the catalogue runs 2D trials only so far (3D: `srmr train --dimensions 3`)"),
+                    ));
+                }
                 let unscaled = config.clone();
                 apply_scale(&mut config, &mut trials, raw.quick, scale);
                 let config = config

@@ -122,6 +122,9 @@ impl AdaptPlan {
                 "adaptation runs GAPS and LLGAPS learners (gaps, llgaps)",
             ));
         }
+        if config.dimensions != 2 {
+            return Err(bad("dimensions", "adaptation runs 2D trials only so far"));
+        }
         if config.incremental != Incremental::None {
             return Err(bad(
                 "incremental",

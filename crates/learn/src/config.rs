@@ -164,6 +164,15 @@ pub struct LearnConfig {
     /// What the robot is rewarded for. Default: locomotion East, the paper's.
     #[serde(skip_serializing_if = "TaskSpec::is_default")]
     pub task: TaskSpec,
+    /// The lattice: 2, the paper's sliding squares, or 3, sliding cubes
+    /// (`docs/cubes.md`; tabular GAPS on flat ground so far). Default: 2
+    /// (left out of files, which stay as they were).
+    #[serde(skip_serializing_if = "is_two")]
+    pub dimensions: u8,
+}
+
+fn is_two(d: &u8) -> bool {
+    *d == 2
 }
 
 impl Default for LearnConfig {
@@ -190,6 +199,7 @@ impl Default for LearnConfig {
             test: TestProtocol::default(),
             world: Terrain::Flat,
             task: TaskSpec::default(),
+            dimensions: 2,
         }
     }
 }
@@ -319,6 +329,11 @@ impl LearnConfig {
         count("steps", self.steps as u64, MAX_STEPS as u64)?;
         count("test.steps", self.test.steps as u64, MAX_STEPS as u64)?;
         count("test.runs", self.test.runs, MAX_RUNS)?;
+        match self.dimensions {
+            2 => {}
+            3 => crate::cubes::check_cubes(self).map_err(|e| bad("dimensions", e))?,
+            d => return Err(bad("dimensions", format!("must be 2 or 3, not {d}"))),
+        }
         let magnitude = |key: &str, v: f64, min: f64| {
             if v.is_finite() && v >= min && v.abs() <= MAX_MAGNITUDE {
                 Ok(())

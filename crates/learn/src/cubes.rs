@@ -5,11 +5,14 @@
 //! reward, modules permuted over the start cells before every episode), with
 //! the schedules and initial noise of the 2D learner.
 
-use crate::config::{Init, LearnConfig, Learner, Mode};
+use crate::config::{Init, LearnConfig, Learner, Mode, MAX_MAGNITUDE};
 use crate::softmax::exp;
 use rand::{Rng, RngExt};
 use rustc_hash::FxHashMap;
+use serde::{Deserialize, Serialize};
 use srmr_cubes::{Action, Controller, Episode, Robot, Turn};
+use srmr_lattice::InputError;
+use std::path::Path;
 
 const A: usize = Action::COUNT;
 
@@ -310,4 +313,117 @@ pub fn test_cubes(
             .reward()
         })
         .collect()
+}
+
+/// A learned 3D policy as a file: the rows met, the full config (with
+/// `dimensions = 3`), the seed and the srmr version.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CubePolicyFile {
+    pub srmr_version: String,
+    pub seed: u64,
+    pub config: LearnConfig,
+    /// One policy (centralized) or one per module (distributed).
+    pub policies: Vec<CubePolicyRecord>,
+}
+
+/// One policy's beta and rows `(observation, 19 parameters)`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CubePolicyRecord {
+    pub beta: f64,
+    pub rows: Vec<(u32, Vec<f64>)>,
+}
+
+impl CubePolicyFile {
+    pub fn new(config: LearnConfig, seed: u64, policies: &[CubePolicy]) -> CubePolicyFile {
+        CubePolicyFile {
+            srmr_version: env!("CARGO_PKG_VERSION").to_string(),
+            seed,
+            config,
+            policies: policies
+                .iter()
+                .map(|p| CubePolicyRecord {
+                    beta: p.beta,
+                    rows: p.rows().map(|(o, t)| (o, t.to_vec())).collect(),
+                })
+                .collect(),
+        }
+    }
+
+    /// Reads and checks a 3D policy file.
+    pub fn read(path: &Path) -> Result<CubePolicyFile, InputError> {
+        let text = InputError::read(path, srmr_lattice::limits::MAX_JSON_BYTES)?;
+        let file = path.display().to_string();
+        let parsed: CubePolicyFile = serde_json::from_str(&text)
+            .map_err(|e| InputError::new(&file, e.line(), format!("not a 3D policy file: {e}")))?;
+        parsed.check().map_err(|p| InputError::new(&file, 1, p))?;
+        Ok(parsed)
+    }
+
+    /// A valid 3D config, one policy (centralized) or one per module, rows
+    /// of 19 finite parameters over 18-bit observations, each once.
+    pub fn check(&self) -> Result<(), String> {
+        let resolved = self
+            .config
+            .clone()
+            .resolve()
+            .map_err(|e| format!("config: {e}"))?;
+        if resolved != self.config || self.config.dimensions != 3 {
+            return Err("config: not the resolved config of a 3D trial".into());
+        }
+        let expected = if self.config.mode == Mode::Distributed {
+            self.config.modules
+        } else {
+            1
+        };
+        if self.policies.len() != expected {
+            return Err(format!(
+                "{} policies, the config has {expected}",
+                self.policies.len()
+            ));
+        }
+        for (k, p) in self.policies.iter().enumerate() {
+            if !(p.beta.is_finite() && (0.0..=MAX_MAGNITUDE).contains(&p.beta)) {
+                return Err(format!("policy {k}: beta must be from 0 to 1e6"));
+            }
+            let mut seen = std::collections::HashSet::new();
+            for (o, theta) in &p.rows {
+                if *o >= 1 << 18 || !seen.insert(*o) {
+                    return Err(format!(
+                        "policy {k}: observation {o} is not an 18-bit observation listed once"
+                    ));
+                }
+                if theta.len() != A
+                    || !theta
+                        .iter()
+                        .all(|t| t.is_finite() && t.abs() <= MAX_MAGNITUDE)
+                {
+                    return Err(format!(
+                        "policy {k}, observation {o}: 19 finite parameters of at most 1e6"
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The policies, ready to act.
+    pub fn policies(&self) -> Vec<CubePolicy> {
+        self.policies
+            .iter()
+            .map(|r| {
+                let mut p = CubePolicy::new(r.beta);
+                for (o, theta) in &r.rows {
+                    let i = p.row(*o, 0.0, &mut srmr_lattice::stream(0, 0));
+                    p.rows[i].theta.copy_from_slice(theta);
+                }
+                p
+            })
+            .collect()
+    }
+
+    pub fn to_json(&self) -> String {
+        serde_json::to_string(self).expect("policies serialize") + "\n"
+    }
 }

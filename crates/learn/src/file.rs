@@ -38,8 +38,16 @@ impl PolicyFile {
 
     /// Parses and checks policy-file text; `file` names the source in errors.
     pub fn parse(text: &str, file: &str) -> Result<PolicyFile, InputError> {
-        let parsed: PolicyFile = serde_json::from_str(text)
-            .map_err(|e| InputError::new(file, e.line(), format!("not a policy file: {e}")))?;
+        let parsed: PolicyFile = serde_json::from_str(text).map_err(|e| {
+            let three = serde_json::from_str::<serde_json::Value>(text)
+                .is_ok_and(|v| v["config"]["dimensions"] == 3);
+            let problem = if three {
+                "a 3D policy (docs/cubes.md): `srmr eval` tests it; the other commands read 2D policies only so far".to_string()
+            } else {
+                format!("not a policy file: {e}")
+            };
+            InputError::new(file, e.line(), problem)
+        })?;
         parsed
             .check()
             .map_err(|problem| InputError::new(file, 1, problem))?;

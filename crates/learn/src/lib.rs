@@ -57,7 +57,10 @@ pub use config::{
     ConfigError, Incremental, Init, LearnConfig, Learner, Mode, ObservationKind, SupportKind,
     TestProtocol,
 };
-pub use cubes::{check_cubes, run_cubes, test_cubes, train_cubes, CubePolicy, CubeTrained};
+pub use cubes::{
+    check_cubes, run_cubes, test_cubes, train_cubes, CubePolicy, CubePolicyFile, CubePolicyRecord,
+    CubeTrained,
+};
 pub use distill::{distill, distill_with, Distilled, DistilledRule};
 pub use evaluate::{
     advance_windows, is_recurrent, is_stuck, mean_sd, test_policies, test_run, test_runs,
