@@ -82,3 +82,12 @@ impl Controller for AnyController {
         }
     }
 }
+
+/// A 3D policy file (docs/cubes.md), read and checked, when `path` holds
+/// one (its config has `dimensions = 3`).
+pub fn cube_policy(path: &std::path::Path) -> Option<anyhow::Result<srmr_learn::CubePolicyFile>> {
+    let text = std::fs::read_to_string(path).ok()?;
+    let value: serde_json::Value = serde_json::from_str(&text).ok()?;
+    (value["config"]["dimensions"] == 3)
+        .then(|| srmr_learn::CubePolicyFile::read(path).map_err(Into::into))
+}

@@ -39,7 +39,12 @@ pub fn run(args: &EvalArgs, out: &mut dyn Write) -> Result<()> {
             args.runs
         );
     }
-    if let Some(file) = args.controller.policy.as_deref().and_then(cube_policy) {
+    if let Some(file) = args
+        .controller
+        .policy
+        .as_deref()
+        .and_then(crate::controller::cube_policy)
+    {
         return eval_cubes(args, &file?, out);
     }
     let chosen = AnyController::from_args(&args.controller)?;
@@ -111,15 +116,6 @@ pub fn run(args: &EvalArgs, out: &mut dyn Write) -> Result<()> {
         )?;
     }
     Ok(())
-}
-
-/// A 3D policy file (docs/cubes.md), read and checked, when `path` holds
-/// one (its config has `dimensions = 3`).
-fn cube_policy(path: &std::path::Path) -> Option<Result<srmr_learn::CubePolicyFile>> {
-    let text = std::fs::read_to_string(path).ok()?;
-    let value: serde_json::Value = serde_json::from_str(&text).ok()?;
-    (value["config"]["dimensions"] == 3)
-        .then(|| srmr_learn::CubePolicyFile::read(path).map_err(Into::into))
 }
 
 #[derive(Serialize)]

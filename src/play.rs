@@ -13,6 +13,14 @@ use srmr_lattice::{stream, Action, Cell, Observer, Robot};
 use std::io::Write;
 
 pub fn run(args: &PlayArgs, out: &mut dyn Write) -> Result<()> {
+    if let Some(file) = args
+        .controller
+        .policy
+        .as_deref()
+        .and_then(crate::controller::cube_policy)
+    {
+        return play_cubes(args, &file?, out);
+    }
     let chosen = AnyController::from_args(&args.controller)?;
     let RunConfig {
         world,
@@ -162,6 +170,86 @@ fn refuse_outgrown(robot: &Robot) -> Result<()> {
 }
 
 /// `count` steps from 0 to `steps`, evenly spaced.
+/// `srmr play --policy CUBES.json [--svg FILE]`: one run of a 3D policy on
+/// its start block, drawn as a cube film strip (six frames, or --frames).
+fn play_cubes(
+    args: &PlayArgs,
+    file: &srmr_learn::CubePolicyFile,
+    out: &mut dyn Write,
+) -> Result<()> {
+    let r = &args.run;
+    if r.shape.is_some()
+        || r.world.world.is_some()
+        || r.world.task.is_some()
+        || r.order.is_some()
+        || r.modules.is_some()
+    {
+        bail!("a 3D policy plays on its own start block, flat, rolling East, shuffled: --modules, --shape, --world, --task and --order are for 2D");
+    }
+    if args.show || args.gif.is_some() || args.trace.is_some() {
+        bail!("3D runs are drawn with --svg only so far (no --show, --gif or --trace)");
+    }
+    let steps = r.steps.unwrap_or(file.config.test.steps);
+    if steps > srmr_lattice::limits::MAX_STEPS {
+        bail!(
+            "--steps must be at most {}",
+            srmr_lattice::limits::MAX_STEPS
+        );
+    }
+    let keep = args
+        .frames
+        .clone()
+        .unwrap_or_else(|| evenly_spaced(steps, 6));
+    if let Some(bad) = keep.iter().find(|&&f| f > steps) {
+        bail!("--frames: step {bad} is after the last step ({steps})");
+    }
+    let mut svg_out = args.svg.as_deref().map(Output::create).transpose()?;
+    struct Frames(Vec<usize>, Vec<srmr_draw::CubeFrame>);
+    impl Frames {
+        fn take(&mut self, step: usize, robot: &srmr_cubes::Robot) {
+            if self.0.contains(&step) {
+                let cells = robot.cells().iter().map(|c| [c.x, c.y, c.z]).collect();
+                self.1.push(srmr_draw::CubeFrame { step, cells });
+            }
+        }
+    }
+    impl srmr_cubes::Observer for Frames {
+        fn start(&mut self, robot: &srmr_cubes::Robot) {
+            self.take(0, robot);
+        }
+        fn step_end(&mut self, t: usize, robot: &srmr_cubes::Robot) {
+            self.take(t + 1, robot);
+        }
+    }
+    let mut frames = Frames(keep, Vec::new());
+    let mut robot = srmr_cubes::Robot::block(file.config.modules)?;
+    let episode = srmr_cubes::Episode {
+        steps,
+        ..srmr_cubes::Episode::default()
+    };
+    let result = srmr_learn::run_cubes(
+        &file.policies(),
+        &mut robot,
+        &episode,
+        &mut stream(r.seed, 0),
+        &mut frames,
+    );
+    writeln!(
+        out,
+        "reward {:.3} ({} cubes, {steps} steps, seed {}; {} failed moves)",
+        result.reward(),
+        robot.len(),
+        r.seed,
+        result.failed
+    )?;
+    if let (Some(mut svg), Some(path)) = (svg_out.take(), &args.svg) {
+        svg.write(srmr_draw::cube_strip_svg(&frames.1, &[], &Style::default()).as_bytes())?;
+        commit_all(vec![svg])?;
+        writeln!(out, "wrote {}", path.display())?;
+    }
+    Ok(())
+}
+
 fn evenly_spaced(steps: usize, count: usize) -> Vec<usize> {
     let mut v: Vec<usize> = (0..count)
         .map(|k| (k * steps + (count - 1) / 2) / (count - 1))

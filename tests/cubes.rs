@@ -152,7 +152,7 @@ fn train_and_eval_in_three_dimensions() {
 }
 
 #[test]
-fn a_3d_policy_is_refused_by_the_2d_commands_with_a_reason() {
+fn a_3d_policy_plays_as_a_film_and_the_2d_commands_refuse_it() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let o = srmr(
@@ -172,8 +172,7 @@ fn a_3d_policy_is_refused_by_the_2d_commands_with_a_reason() {
     );
     assert!(o.status.success());
     for args in [
-        &["play", "--policy", "c.json"][..],
-        &["rules", "c.json"],
+        &["rules", "c.json"][..],
         &["export", "c.json", "--c", "out"],
     ] {
         let o = srmr(d, args);
@@ -184,6 +183,19 @@ fn a_3d_policy_is_refused_by_the_2d_commands_with_a_reason() {
             String::from_utf8_lossy(&o.stderr)
         );
     }
+    // `play` draws a 3D run as a cube film strip.
+    let o = srmr(
+        d,
+        &[
+            "play", "--policy", "c.json", "--svg", "f.svg", "--frames", "0,25,50",
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let svg = std::fs::read_to_string(d.join("f.svg")).unwrap();
+    assert_eq!(svg.matches("t = ").count(), 3);
+    let o = srmr(d, &["play", "--policy", "c.json", "--show"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--svg only"));
 }
 
 #[test]

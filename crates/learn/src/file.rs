@@ -42,7 +42,7 @@ impl PolicyFile {
             let three = serde_json::from_str::<serde_json::Value>(text)
                 .is_ok_and(|v| v["config"]["dimensions"] == 3);
             let problem = if three {
-                "a 3D policy (docs/cubes.md): `srmr eval` tests it; the other commands read 2D policies only so far".to_string()
+                "a 3D policy (docs/cubes.md): `srmr eval` and `srmr play --svg` take it; the other commands read 2D policies only so far".to_string()
             } else {
                 format!("not a policy file: {e}")
             };
