@@ -61,7 +61,7 @@ pub const EDGES: [(usize, usize); 12] = [
 ];
 
 /// Each action's offset, in action order.
-const OFFSETS: [[i32; 3]; 19] = {
+pub const OFFSETS: [[i32; 3]; 19] = {
     let mut table = [[0; 3]; 19];
     let mut k = 0;
     while k < 6 {

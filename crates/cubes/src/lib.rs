@@ -26,7 +26,7 @@ mod episode;
 mod neighbourhood;
 mod robot;
 
-pub use action::{Action, ActionSet, Cell, EDGES, FACES};
+pub use action::{Action, ActionSet, Cell, EDGES, FACES, OFFSETS};
 pub use episode::{Controller, Episode, EpisodeResult, Observer, Turn, Uniform};
 pub use neighbourhood::{bit, Around, FACE_MASK};
 pub use robot::{block_cells, InvalidRobot, Robot, MAX_GRID_CELLS, MAX_MODULES};

@@ -1,5 +1,5 @@
 //! GAPS on sliding cubes against the random controller:
-//! `cubes_gaps [MODULES] [EPISODES] [MODE] [SEED]`.
+//! `cubes_gaps [MODULES] [EPISODES] [MODE] [SEED] [mirror]`.
 
 use srmr_cubes::{Episode, Robot, Uniform};
 use srmr_lattice::stream;
@@ -13,10 +13,13 @@ fn main() {
         Some("distributed") => Mode::Distributed,
         _ => Mode::Centralized,
     };
+    let mirror = args.iter().any(|a| a == "mirror");
     let config = LearnConfig {
         modules,
         episodes,
         mode,
+        dimensions: 3,
+        mirror,
         ..LearnConfig::default()
     }
     .resolve()
@@ -36,7 +39,8 @@ fn main() {
         .collect();
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     println!(
-        "{modules} cubes, {mode:?}, {episodes} episodes in {secs:.1} s: learning reward (last 500) {last:.2}; test {:.2}; random {:.2}; observations {}",
+        "{modules} cubes, {mode:?}{}, {episodes} episodes in {secs:.1} s: learning reward (last 500) {last:.2}; test {:.2}; random {:.2}; observations {}",
+        if mirror { ", mirrored" } else { "" },
         mean(&tests),
         mean(&random),
         trained.policies.iter().map(|p| p.len()).sum::<usize>()

@@ -169,6 +169,10 @@ pub struct LearnConfig {
     /// (left out of files, which stay as they were).
     #[serde(skip_serializing_if = "is_two")]
     pub dimensions: u8,
+    /// 3D: an observation and its y-mirror image share their parameters,
+    /// actions mirrored (`docs/cubes.md` K10). Default: false.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub mirror: bool,
 }
 
 fn is_two(d: &u8) -> bool {
@@ -200,6 +204,7 @@ impl Default for LearnConfig {
             world: Terrain::Flat,
             task: TaskSpec::default(),
             dimensions: 2,
+            mirror: false,
         }
     }
 }
@@ -330,6 +335,12 @@ impl LearnConfig {
         count("test.steps", self.test.steps as u64, MAX_STEPS as u64)?;
         count("test.runs", self.test.runs, MAX_RUNS)?;
         match self.dimensions {
+            2 if self.mirror => {
+                return Err(bad(
+                    "mirror",
+                    "the y-mirror is a 3D option (dimensions = 3)",
+                ))
+            }
             2 => {}
             3 => crate::cubes::check_cubes(self).map_err(|e| bad("dimensions", e))?,
             d => return Err(bad("dimensions", format!("must be 2 or 3, not {d}"))),

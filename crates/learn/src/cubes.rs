@@ -36,6 +36,9 @@ struct Row {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct CubePolicy {
     pub beta: f64,
+    /// An observation and its y-mirror image share the row of the smaller,
+    /// actions mirrored for the image.
+    pub mirror: bool,
     index: FxHashMap<u32, usize>,
     rows: Vec<Row>,
     /// Rows met this episode.
@@ -59,9 +62,18 @@ impl CubePolicy {
         self.rows.is_empty()
     }
 
-    /// `theta(o, .)` (zeros for an observation never met).
+    /// `theta(o, .)` (zeros for an observation never met; a mirrored
+    /// policy's image observations read their canonical row, mirrored).
     pub fn theta(&self, o: u32) -> [f64; A] {
-        self.index.get(&o).map_or([0.0; A], |&i| self.rows[i].theta)
+        let row = |o: u32| self.index.get(&o).map_or([0.0; A], |&i| self.rows[i].theta);
+        let m = mirror_observation(o);
+        if self.mirror && m < o {
+            let t = row(m);
+            return std::array::from_fn(|a| {
+                t[Action::from_index(a).expect("one of 19").mirrored().index()]
+            });
+        }
+        row(o)
     }
 
     /// `pi(. | o)` at the policy's beta.
@@ -160,8 +172,34 @@ fn boltzmann(theta: &[f64; A], beta: f64) -> ([f64; A], [f64; A - 1]) {
     (p, cum)
 }
 
+/// Bit `k` of an observation goes to bit `MIRROR_BITS[k]` in its y-mirror
+/// image (N and S swap, and the edges with them).
+const MIRROR_BITS: [u32; 18] = {
+    let mut table = [0u32; 18];
+    let mut k = 0;
+    while k < 18 {
+        let o = srmr_cubes::OFFSETS[k + 1];
+        let mut j = 1;
+        while j < 19 {
+            let t = srmr_cubes::OFFSETS[j];
+            if t[0] == o[0] && t[1] == -o[1] && t[2] == o[2] {
+                table[k] = (j - 1) as u32;
+            }
+            j += 1;
+        }
+        k += 1;
+    }
+    table
+};
+
+/// The y-mirror image of an 18-bit observation.
+pub fn mirror_observation(o: u32) -> u32 {
+    (0..18).fold(0, |m, k| m | (o >> k & 1) << MIRROR_BITS[k])
+}
+
 /// The controller of an episode: module `i` acts by policy `i` (or the one
-/// policy), counting when learning.
+/// policy), counting when learning; a mirrored policy acts by the smaller of
+/// the observation and its image, the action mirrored back for the image.
 struct Actor<'a> {
     policies: &'a mut [CubePolicy],
     init: f64,
@@ -176,7 +214,16 @@ impl Controller for Actor<'_> {
         } else {
             turn.module
         };
-        self.policies[k].act(turn.observation(), self.init, self.learning, rng)
+        let o = turn.observation();
+        if self.policies[k].mirror {
+            let m = mirror_observation(o);
+            if m < o {
+                return self.policies[k]
+                    .act(m, self.init, self.learning, rng)
+                    .mirrored();
+            }
+        }
+        self.policies[k].act(o, self.init, self.learning, rng)
     }
 }
 
@@ -214,7 +261,13 @@ pub fn train_cubes(config: &LearnConfig, seed: u64) -> CubeTrained {
     } else {
         1
     };
-    let mut policies = vec![CubePolicy::new(beta.at(0)); n];
+    let mut policies = vec![
+        CubePolicy {
+            mirror: config.mirror,
+            ..CubePolicy::new(beta.at(0))
+        };
+        n
+    ];
     let init = if config.init == Init::Uniform {
         config.init_scale
     } else {
@@ -413,7 +466,10 @@ impl CubePolicyFile {
         self.policies
             .iter()
             .map(|r| {
-                let mut p = CubePolicy::new(r.beta);
+                let mut p = CubePolicy {
+                    mirror: self.config.mirror,
+                    ..CubePolicy::new(r.beta)
+                };
                 for (o, theta) in &r.rows {
                     let i = p.row(*o, 0.0, &mut srmr_lattice::stream(0, 0));
                     p.rows[i].theta.copy_from_slice(theta);

@@ -56,3 +56,59 @@ fn the_same_seed_learns_the_same_and_distributed_has_a_policy_per_module() {
     };
     assert!(check_cubes(&bad).unwrap_err().contains("prescreen"));
 }
+
+#[test]
+fn the_y_mirror_shares_rows_and_learns_faster_here() {
+    use srmr_learn::mirror_observation;
+    for o in [0u32, 1, 4, 8, 1 << 6, (1 << 18) - 1, 0x2_a5a5] {
+        assert_eq!(mirror_observation(mirror_observation(o)), o);
+    }
+    // N (bit 2) and S (bit 3) swap; E (bit 0) stays.
+    assert_eq!(mirror_observation(1 << 2), 1 << 3);
+    assert_eq!(mirror_observation(1), 1);
+    let config = |mirror| {
+        LearnConfig {
+            modules: 8,
+            episodes: 10_000,
+            dimensions: 3,
+            mirror,
+            ..LearnConfig::default()
+        }
+        .resolve()
+        .unwrap()
+    };
+    let (plain, mirrored) = (
+        train_cubes(&config(false), 0),
+        train_cubes(&config(true), 0),
+    );
+    let score = |t: &srmr_learn::CubeTrained| mean(&test_cubes(&t.policies, 8, 50, 50, 1));
+    assert!(
+        score(&mirrored) > score(&plain),
+        "{} vs {}",
+        score(&mirrored),
+        score(&plain)
+    );
+    assert!(
+        mirrored.policies[0].len() < plain.policies[0].len(),
+        "half the rows, about"
+    );
+    // An image observation reads its canonical row, actions mirrored.
+    let p = &mirrored.policies[0];
+    let (o, theta) = p.rows().next().map(|(o, t)| (o, *t)).unwrap();
+    let m = mirror_observation(o);
+    if m != o {
+        let image = p.theta(m);
+        for a in srmr_cubes::Action::all() {
+            assert_eq!(image[a.mirrored().index()], theta[a.index()]);
+        }
+    }
+    assert!(
+        LearnConfig {
+            mirror: true,
+            ..LearnConfig::default()
+        }
+        .resolve()
+        .is_err(),
+        "3D only"
+    );
+}
