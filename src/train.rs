@@ -143,7 +143,8 @@ fn train_cubes(
     let last: Vec<f64> = trained.curve.iter().rev().take(100).copied().collect();
     writeln!(
         out,
-        "trained gaps on {} cubes (3D), {} episodes in {:.1} s (seed {}); mean reward of the last {} episodes {:.2}",
+        "trained {} on {} cubes (3D), {} episodes in {:.1} s (seed {}); mean reward of the last {} episodes {:.2}",
+        serde_json::to_value(config.learner)?.as_str().unwrap_or("?"),
         config.modules,
         config.episodes,
         secs,

@@ -1,23 +1,26 @@
 //! GAPS on sliding cubes against the random controller:
-//! `cubes_gaps [MODULES] [EPISODES] [MODE] [SEED] [mirror]`.
+//! `cubes_gaps [MODULES] [EPISODES] [centralized|distributed|q-learning|sarsa] [SEED] [mirror]`.
 
 use srmr_cubes::{Episode, Robot, Uniform};
 use srmr_lattice::stream;
-use srmr_learn::{test_cubes, train_cubes, LearnConfig, Mode};
+use srmr_learn::{test_cubes, train_cubes, LearnConfig, Learner, Mode};
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let arg = |k: usize, d: u64| args.get(k).and_then(|a| a.parse().ok()).unwrap_or(d);
     let (modules, episodes, seed) = (arg(0, 8) as usize, arg(1, 10_000), arg(3, 0));
-    let mode = match args.get(2).map(String::as_str) {
-        Some("distributed") => Mode::Distributed,
-        _ => Mode::Centralized,
+    let (mode, learner) = match args.get(2).map(String::as_str) {
+        Some("distributed") => (Mode::Distributed, Learner::Gaps),
+        Some("q-learning") => (Mode::Centralized, Learner::QLearning),
+        Some("sarsa") => (Mode::Centralized, Learner::Sarsa),
+        _ => (Mode::Centralized, Learner::Gaps),
     };
     let mirror = args.iter().any(|a| a == "mirror");
     let config = LearnConfig {
         modules,
         episodes,
         mode,
+        learner,
         dimensions: 3,
         mirror,
         ..LearnConfig::default()
@@ -39,7 +42,7 @@ fn main() {
         .collect();
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     println!(
-        "{modules} cubes, {mode:?}{}, {episodes} episodes in {secs:.1} s: learning reward (last 500) {last:.2}; test {:.2}; random {:.2}; observations {}",
+        "{modules} cubes, {learner:?} {mode:?}{}, {episodes} episodes in {secs:.1} s: learning reward (last 500) {last:.2}; test {:.2}; random {:.2}; observations {}",
         if mirror { ", mirrored" } else { "" },
         mean(&tests),
         mean(&random),

@@ -237,7 +237,14 @@ pub struct CubeTrained {
 /// Why a config cannot run in 3D yet.
 pub fn check_cubes(config: &LearnConfig) -> Result<(), String> {
     let d = LearnConfig::default();
-    if config.learner != Learner::Gaps
+    if matches!(config.learner, Learner::QLearning | Learner::Sarsa)
+        && config.mode == Mode::Distributed
+    {
+        return Err(
+            "3D Q-learning and Sarsa learn one shared table (mode = \"centralized\")".into(),
+        );
+    }
+    if config.learner == Learner::Llgaps
         || config.observation != d.observation
         || config.prescreen
         || config.support != d.support
@@ -246,14 +253,65 @@ pub fn check_cubes(config: &LearnConfig) -> Result<(), String> {
         || !config.world.is_flat()
         || !config.task.is_default()
     {
-        return Err("3D learning is tabular GAPS (centralized or distributed) rolling East on flat ground, so far: no llgaps, q-learning, sarsa, observation, prescreen, support, incremental, partial_policy, world or task".into());
+        return Err("3D learning is tabular GAPS (centralized or distributed), Q-learning and Sarsa rolling East on flat ground, so far: no llgaps, observation, prescreen, support, incremental, partial_policy, world or task".into());
     }
     Ok(())
+}
+
+/// Q-learning or Sarsa on cubes (section 4.2.1 of the paper, in 3D): one
+/// shared table over observations met, Boltzmann exploration, a
+/// transition per module from one of its turns to its next, rewarded with
+/// its East displacement; the last transitions of an episode are terminal.
+struct CubeTd {
+    sarsa: bool,
+    q: FxHashMap<u32, [f64; A]>,
+    gamma: f64,
+    alpha: f64,
+    beta: f64,
+    /// Per module: its last turn's observation, action and `x`.
+    pending: Vec<Option<(u32, Action, i32)>>,
+}
+
+impl CubeTd {
+    fn row(&self, o: u32) -> [f64; A] {
+        self.q.get(&o).copied().unwrap_or([0.0; A])
+    }
+
+    fn add(&mut self, o: u32, a: Action, target: f64) {
+        let alpha = self.alpha;
+        let q = &mut self.q.entry(o).or_insert([0.0; A])[a.index()];
+        *q += alpha * (target - *q);
+    }
+}
+
+impl Controller for CubeTd {
+    fn choose<R: Rng + ?Sized>(&mut self, turn: &Turn<'_>, rng: &mut R) -> Action {
+        let o = turn.observation();
+        let x = turn.robot().cell(turn.module).x;
+        let row = self.row(o);
+        let (_, cum) = boltzmann(&row, self.beta);
+        let u: f64 = rng.random();
+        let next =
+            Action::from_index(cum.iter().map(|&c| (u >= c) as usize).sum()).expect("one of 19");
+        if let Some((po, pa, px)) = self.pending[turn.module] {
+            let future = if self.sarsa {
+                row[next.index()]
+            } else {
+                row.iter().fold(f64::NEG_INFINITY, |m, &v| m.max(v))
+            };
+            self.add(po, pa, (x - px) as f64 + self.gamma * future);
+        }
+        self.pending[turn.module] = Some((o, next, x));
+        next
+    }
 }
 
 /// A 3D learning trial (`config` checked by [`check_cubes`]) on the start
 /// block of `config.modules` cubes, from `stream(seed, 0)`.
 pub fn train_cubes(config: &LearnConfig, seed: u64) -> CubeTrained {
+    if matches!(config.learner, Learner::QLearning | Learner::Sarsa) {
+        return train_td(config, seed);
+    }
     let mut rng = srmr_lattice::stream(seed, 0);
     let (alpha, beta) = (config.alpha(), config.beta());
     let n = if config.mode == Mode::Distributed {
@@ -315,6 +373,49 @@ pub fn train_cubes(config: &LearnConfig, seed: u64) -> CubeTrained {
         p.rows.iter_mut().for_each(|r| r.fresh = false);
     }
     CubeTrained { policies, curve }
+}
+
+fn train_td(config: &LearnConfig, seed: u64) -> CubeTrained {
+    let mut rng = srmr_lattice::stream(seed, 0);
+    let (alpha, beta) = (config.alpha(), config.beta());
+    let mut td = CubeTd {
+        sarsa: config.learner == Learner::Sarsa,
+        q: FxHashMap::default(),
+        gamma: config.gamma,
+        alpha: 0.0,
+        beta: 1.0,
+        pending: Vec::new(),
+    };
+    let start = Robot::block(config.modules).expect("a checked size");
+    let episode = Episode {
+        steps: config.steps,
+        order: config.order,
+    };
+    let mut curve = Vec::with_capacity(config.episodes as usize);
+    for e in 0..config.episodes {
+        (td.alpha, td.beta) = (alpha.at(e), beta.at(e));
+        td.pending = vec![None; config.modules];
+        let mut robot = start.clone();
+        let result = episode.run(&mut robot, &mut td, &mut rng, &mut ());
+        for (m, pending) in std::mem::take(&mut td.pending).into_iter().enumerate() {
+            if let Some((o, a, x)) = pending {
+                td.add(o, a, (robot.cell(m).x - x) as f64);
+            }
+        }
+        curve.push(result.reward());
+    }
+    // Tested as the 2D baselines are: Boltzmann over Q at the final beta.
+    let mut policy = CubePolicy::new(beta.at(config.episodes));
+    let mut rows: Vec<(u32, [f64; A])> = td.q.into_iter().collect();
+    rows.sort_unstable_by_key(|r| r.0);
+    for (o, q) in rows {
+        let i = policy.row(o, 0.0, &mut srmr_lattice::stream(0, 0));
+        policy.rows[i].theta = q;
+    }
+    CubeTrained {
+        policies: vec![policy],
+        curve,
+    }
 }
 
 /// One run of learned policies (sampled at their beta, nothing learned) on

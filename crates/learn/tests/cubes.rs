@@ -112,3 +112,27 @@ fn the_y_mirror_shares_rows_and_learns_faster_here() {
         "3D only"
     );
 }
+
+#[test]
+fn q_learning_and_sarsa_learn_one_shared_table() {
+    for learner in [srmr_learn::Learner::QLearning, srmr_learn::Learner::Sarsa] {
+        let config = LearnConfig {
+            learner,
+            modules: 8,
+            episodes: 300,
+            dimensions: 3,
+            ..LearnConfig::default()
+        }
+        .resolve()
+        .unwrap();
+        let (a, b) = (train_cubes(&config, 2), train_cubes(&config, 2));
+        assert_eq!(a, b, "{learner:?}");
+        assert_eq!(a.policies.len(), 1);
+        assert!(!a.policies[0].is_empty());
+        let distributed = LearnConfig {
+            mode: Mode::Distributed,
+            ..config
+        };
+        assert!(distributed.resolve().is_err());
+    }
+}
