@@ -199,7 +199,7 @@ fn a_3d_policy_plays_as_a_film_and_the_2d_commands_refuse_it() {
 }
 
 #[test]
-fn what_runs_2d_only_refuses_a_3d_config() {
+fn what_runs_2d_only_refuses_a_3d_config_and_says_why() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     std::fs::write(
@@ -213,7 +213,7 @@ fn what_runs_2d_only_refuses_a_3d_config() {
     std::fs::create_dir(d.join("cat")).unwrap();
     std::fs::write(
         d.join("cat/x.toml"),
-        "id = \"x\"\ntitle = \"t\"\npaper = \"p\"\n[[conditions]]\nname = \"a\"\ndimensions = 3\n",
+        "id = \"x\"\ntitle = \"t\"\npaper = \"p\"\nview = \"films\"\n[[conditions]]\nname = \"a\"\ndimensions = 3\n",
     )
     .unwrap();
     let o = srmr(
@@ -230,5 +230,11 @@ fn what_runs_2d_only_refuses_a_3d_config() {
         ],
     );
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("x.toml:6"));
+    // The catalogue runs 3D conditions, with the table view only so far.
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("x.toml:7"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("table view"));
 }

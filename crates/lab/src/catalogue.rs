@@ -256,6 +256,25 @@ pub enum Claim {
     Same,
 }
 
+fn two() -> u8 {
+    2
+}
+
+fn is_two(d: &u8) -> bool {
+    *d == 2
+}
+
+impl Subject {
+    /// 3 for a condition on sliding cubes (`docs/cubes.md`), else 2.
+    pub fn dimensions(&self) -> u8 {
+        match self {
+            Subject::Learn(c) => c.dimensions,
+            Subject::Adapt(a) => a.config.dimensions,
+            Subject::Controller { dimensions, .. } => *dimensions,
+        }
+    }
+}
+
 /// An adaptation trial (`docs/adapt.md`) and the arm a condition reports.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -291,6 +310,9 @@ pub enum Subject {
         world: Terrain,
         #[serde(default, skip_serializing_if = "TaskSpec::is_default")]
         task: TaskSpec,
+        /// 3: sliding cubes (`docs/cubes.md`; the random controller only).
+        #[serde(default = "two", skip_serializing_if = "is_two")]
+        dimensions: u8,
     },
 }
 
@@ -447,6 +469,23 @@ impl Experiment {
                 };
                 let mut part = |key: &str| table.remove(key).or_else(|| raw.base.get(key).cloned());
                 let (world, task) = (part("world"), part("task"));
+                let dimensions = match part("dimensions") {
+                    None => 2,
+                    Some(Value::Integer(d @ (2 | 3))) => d as u8,
+                    Some(_) => {
+                        return Err(at(
+                            "dimensions",
+                            format!("condition `{name}`: `dimensions` is 2 or 3"),
+                        ))
+                    }
+                };
+                if dimensions == 3 && (controller != "random" || world.is_some() || task.is_some())
+                {
+                    return Err(at(
+                        "controller",
+                        format!("condition `{name}`: in 3D the random controller runs, on flat ground rolling East, so far"),
+                    ));
+                }
                 let world: Terrain = match world {
                     None => Terrain::Flat,
                     Some(v) => v.try_into().map_err(|e: toml::de::Error| {
@@ -483,6 +522,7 @@ impl Experiment {
                     modules,
                     world,
                     task,
+                    dimensions,
                 }
             } else {
                 let mut merged = raw.base.clone();
@@ -495,12 +535,6 @@ impl Experiment {
                         .map_err(|e: toml::de::Error| {
                             at(&name, format!("condition `{name}`: {}", e.message().trim()))
                         })?;
-                if config.dimensions != 2 {
-                    return Err(at(
-                        "dimensions",
-                        format!("condition `{name}`: the catalogue runs 2D trials only so far (3D: `srmr train --dimensions 3`)"),
-                    ));
-                }
                 let unscaled = config.clone();
                 apply_scale(&mut config, &mut trials, raw.quick, scale);
                 let config = config
@@ -577,6 +611,23 @@ impl Experiment {
             source: text.to_string(),
         };
         experiment.sweeps = sweeps;
+        if let Some(c) = experiment
+            .conditions
+            .iter()
+            .find(|c| c.subject.dimensions() == 3)
+        {
+            let world_test = experiment.tests.iter().any(|t| t.world.is_some());
+            if experiment.keep_policies
+                || experiment.view != View::Table
+                || world_test
+                || !experiment.sweeps.is_empty()
+            {
+                return Err(at(
+                    "dimensions",
+                    format!("condition `{}`: 3D experiments keep no policies, have the table view, test on flat ground and sweep nothing, so far", c.name),
+                ));
+            }
+        }
         for t in &experiment.tests {
             for c in &experiment.conditions {
                 let Some(terrain) = &t.world else { continue };

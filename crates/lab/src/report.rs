@@ -724,7 +724,10 @@ fn curves(e: &Experiment, loaded: &[Loaded], panel: &str) -> Option<CurveFigure>
             .map(|r| r.curve.clone())
             .filter(|c| !c.is_empty())
             .collect();
-        let len = trials.iter().map(Vec::len).min()?;
+        // A controller has no learning curve: the figure shows the others.
+        let Some(len) = trials.iter().map(Vec::len).min() else {
+            continue;
+        };
         let trials: Vec<Vec<f64>> = trials
             .into_iter()
             .map(|mut c| {

@@ -43,7 +43,10 @@ impl Job {
                 Subject::Adapt(_) => Vec::new(),
                 _ => e.tests.iter().map(|t| t.for_subject(&c.subject)).collect(),
             },
-            keep_policy: e.keep_policies && !c.derived && !matches!(c.subject, Subject::Adapt(_)),
+            keep_policy: e.keep_policies
+                && !c.derived
+                && !matches!(c.subject, Subject::Adapt(_))
+                && c.subject.dimensions() == 2,
         }
     }
 
@@ -259,6 +262,30 @@ pub fn run_job(job: &Job) -> TrialRecord {
             let (rewards, m) = run_arm(a, seed);
             measures = m;
             (blocks(&rewards), None)
+        }
+        Subject::Learn(config) if config.dimensions == 3 => {
+            let trained = srmr_learn::train_cubes(config, seed);
+            for t in &job.tests {
+                let runs = srmr_learn::test_cube_runs(
+                    Some(&trained.policies),
+                    config.modules,
+                    &protocol(t),
+                    test_seed(t),
+                );
+                tests.insert(t.key(), runs);
+            }
+            (blocks(&trained.curve), None)
+        }
+        Subject::Controller {
+            dimensions: 3,
+            modules,
+            ..
+        } => {
+            for t in &job.tests {
+                let runs = srmr_learn::test_cube_runs(None, *modules, &protocol(t), test_seed(t));
+                tests.insert(t.key(), runs);
+            }
+            (Vec::new(), None)
         }
         Subject::Learn(config) => {
             let world = config.world();

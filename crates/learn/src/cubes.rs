@@ -584,3 +584,148 @@ impl CubePolicyFile {
         serde_json::to_string(self).expect("policies serialize") + "\n"
     }
 }
+
+/// Runs 3D policies greedily: each module the most probable action of its
+/// policy (mirrored as the policy is).
+struct Greedy<'a>(&'a [CubePolicy]);
+
+impl Controller for Greedy<'_> {
+    fn choose<R: Rng + ?Sized>(&mut self, turn: &Turn<'_>, _rng: &mut R) -> Action {
+        let k = if self.0.len() == 1 { 0 } else { turn.module };
+        self.0[k].greedy(turn.observation())
+    }
+}
+
+/// Watches a test run: the centre of mass and the shape after every step.
+struct Watch {
+    steps: usize,
+    centroids: Vec<f64>,
+    shapes: Vec<u64>,
+}
+
+impl srmr_cubes::Observer for Watch {
+    fn start(&mut self, robot: &Robot) {
+        self.record(robot);
+    }
+    fn step_end(&mut self, _t: usize, robot: &Robot) {
+        self.record(robot);
+    }
+}
+
+impl Watch {
+    fn record(&mut self, robot: &Robot) {
+        if self.centroids.len() <= self.steps {
+            self.centroids.push(robot.centroid_x());
+        }
+        // The set of occupied cells, whichever module is where.
+        let shape = robot.cells().iter().fold(0u64, |h, c| {
+            let v = (c.x as u32 as u64) << 40
+                ^ (c.y as u32 as u64 & 0xfffff) << 20
+                ^ (c.z as u32 as u64 & 0xfffff);
+            let mut z = v.wrapping_add(0x9e3779b97f4a7c15);
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58476d1ce4e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d049bb133111eb);
+            h.wrapping_add(z ^ (z >> 31))
+        });
+        self.shapes.push(shape);
+    }
+}
+
+/// A step in which no module moved (a greedy run that froze).
+#[derive(Default)]
+struct Stall {
+    moved: bool,
+    frozen: bool,
+}
+
+impl srmr_cubes::Observer for Stall {
+    fn turn(
+        &mut self,
+        _t: usize,
+        _m: usize,
+        _a: Action,
+        from: srmr_cubes::Cell,
+        to: srmr_cubes::Cell,
+    ) {
+        self.moved |= from != to;
+    }
+    fn step_end(&mut self, _t: usize, _robot: &Robot) {
+        self.frozen |= !self.moved;
+        self.moved = false;
+    }
+}
+
+/// Test runs as the 2D ones ([`crate::test_run`]): run `k` samples from
+/// `stream(seed, 2k)` for `4T` steps (the first `T` give the reward and
+/// the stuck criterion, all of them the shape criterion) and runs greedily
+/// from `stream(seed, 2k + 1)` to see whether it freezes; `policies` none
+/// is the random controller. Modules are permuted over the start cells
+/// for distributed policies.
+pub fn test_cube_runs(
+    policies: Option<&[CubePolicy]>,
+    modules: usize,
+    protocol: &crate::TestProtocol,
+    seed: u64,
+) -> Vec<crate::TestRun> {
+    use crate::evaluate::{advance_windows, is_recurrent, is_stuck, RECURRENCE_FACTOR};
+    let start = Robot::block(modules).expect("a checked size");
+    let permute = policies.is_some_and(|p| p.len() > 1);
+    let steps = protocol.steps;
+    (0..protocol.runs)
+        .map(|k| {
+            let mut rng = srmr_lattice::stream(seed, 2 * k);
+            let mut robot = start.clone();
+            if permute {
+                robot.shuffle_modules(&mut rng);
+            }
+            let mut watch = Watch {
+                steps,
+                centroids: Vec::with_capacity(steps + 1),
+                shapes: Vec::with_capacity(RECURRENCE_FACTOR * steps + 1),
+            };
+            let long = Episode {
+                steps: RECURRENCE_FACTOR * steps,
+                order: protocol.order,
+            };
+            match policies {
+                Some(p) => {
+                    let mut p = p.to_vec();
+                    let mut actor = Actor {
+                        policies: &mut p,
+                        init: 0.0,
+                        learning: false,
+                    };
+                    long.run(&mut robot, &mut actor, &mut rng, &mut watch);
+                }
+                None => {
+                    long.run(&mut robot, &mut srmr_cubes::Uniform, &mut rng, &mut watch);
+                }
+            }
+            let c = &watch.centroids;
+            let advances = advance_windows(steps).map(|w| c[c.len() - 1] - c[c.len() - 1 - w]);
+            let mut rng = srmr_lattice::stream(seed, 2 * k + 1);
+            let mut robot = start.clone();
+            if permute {
+                robot.shuffle_modules(&mut rng);
+            }
+            let mut stall = Stall::default();
+            let episode = Episode {
+                steps,
+                order: protocol.order,
+            };
+            match policies {
+                Some(p) => episode.run(&mut robot, &mut Greedy(p), &mut rng, &mut stall),
+                None => episode.run(&mut robot, &mut srmr_cubes::Uniform, &mut rng, &mut stall),
+            };
+            crate::TestRun {
+                reward: c[steps] - c[0],
+                stuck: is_stuck(c),
+                frozen: stall.frozen,
+                recurrent: is_recurrent(&watch.shapes, steps),
+                advances,
+                success: None,
+                reached: None,
+            }
+        })
+        .collect()
+}

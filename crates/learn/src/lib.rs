@@ -58,8 +58,8 @@ pub use config::{
     TestProtocol,
 };
 pub use cubes::{
-    check_cubes, mirror_observation, run_cubes, test_cubes, train_cubes, CubePolicy,
-    CubePolicyFile, CubePolicyRecord, CubeTrained,
+    check_cubes, mirror_observation, run_cubes, test_cube_runs, test_cubes, train_cubes,
+    CubePolicy, CubePolicyFile, CubePolicyRecord, CubeTrained,
 };
 pub use distill::{distill, distill_with, Distilled, DistilledRule};
 pub use evaluate::{

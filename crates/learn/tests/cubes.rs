@@ -136,3 +136,48 @@ fn q_learning_and_sarsa_learn_one_shared_table() {
         assert!(distributed.resolve().is_err());
     }
 }
+
+#[test]
+fn cube_test_runs_measure_reward_stuck_and_frozen_as_in_2d() {
+    use srmr_learn::{test_cube_runs, TestProtocol};
+    let protocol = TestProtocol {
+        steps: 50,
+        runs: 12,
+        ..TestProtocol::default()
+    };
+    let random = test_cube_runs(None, 8, &protocol, 3);
+    assert_eq!(random.len(), 12);
+    assert_eq!(
+        random,
+        test_cube_runs(None, 8, &protocol, 3),
+        "same seed, same runs"
+    );
+    // The random controller wanders: rarely far, and never frozen greedily
+    // (it is not greedy: some module moves in every step).
+    assert!(random
+        .iter()
+        .all(|r| r.reward.abs() < 5.0 && r.success.is_none()));
+    let config = LearnConfig {
+        modules: 8,
+        episodes: 10_000,
+        dimensions: 3,
+        mirror: true,
+        ..LearnConfig::default()
+    }
+    .resolve()
+    .unwrap();
+    let learned = test_cube_runs(Some(&train_cubes(&config, 0).policies), 8, &protocol, 3);
+    let reward =
+        |runs: &[srmr_learn::TestRun]| mean(&runs.iter().map(|r| r.reward).collect::<Vec<_>>());
+    assert!(
+        reward(&learned) > reward(&random) + 1.0,
+        "{} vs {}",
+        reward(&learned),
+        reward(&random)
+    );
+    // The reward is the advance of the centre of mass over the T steps,
+    // the widest window.
+    assert!(learned
+        .iter()
+        .all(|r| (r.advances[3] - r.reward).abs() < 1e-9));
+}
