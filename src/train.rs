@@ -83,23 +83,31 @@ pub fn run(args: &TrainArgs, out: &mut dyn Write) -> Result<()> {
     policy_out.write(file.to_json().as_bytes())?;
     curve_out.write(curve_csv(&trained.curve).as_bytes())?;
     commit_all(vec![policy_out, curve_out])?;
-    let last: Vec<f64> = trained
-        .curve
-        .iter()
-        .rev()
-        .take(100)
-        .map(|p| p.reward)
-        .collect();
+    let rewards: Vec<f64> = trained.curve.iter().map(|p| p.reward).collect();
+    summary(out, args, &config, "modules", secs, &rewards, &curve_path)
+}
+
+/// What a trial did, and the files it wrote.
+fn summary(
+    out: &mut dyn Write,
+    args: &TrainArgs,
+    config: &srmr_learn::LearnConfig,
+    what: &str,
+    secs: f64,
+    rewards: &[f64],
+    curve_path: &std::path::Path,
+) -> Result<()> {
+    let last: Vec<f64> = rewards.iter().rev().take(100).copied().collect();
     writeln!(
         out,
-        "trained {} on {} modules, {} episodes in {:.1} s (seed {}); mean reward of the last {} episodes {:.2}",
+        "trained {} on {} {what}, {} episodes in {:.1} s (seed {}); mean reward of the last {} episodes {:.2}",
         serde_json::to_value(config.learner)?.as_str().unwrap_or("?"),
         config.modules,
         config.total_episodes(),
         secs,
         args.seed,
         last.len(),
-        last.iter().sum::<f64>() / last.len() as f64
+        last.iter().sum::<f64>() / last.len().max(1) as f64
     )?;
     writeln!(
         out,
@@ -140,25 +148,15 @@ fn train_cubes(
         .collect();
     curve_out.write(curve_csv(&points).as_bytes())?;
     commit_all(vec![policy_out, curve_out])?;
-    let last: Vec<f64> = trained.curve.iter().rev().take(100).copied().collect();
-    writeln!(
+    summary(
         out,
-        "trained {} on {} cubes (3D), {} episodes in {:.1} s (seed {}); mean reward of the last {} episodes {:.2}",
-        serde_json::to_value(config.learner)?.as_str().unwrap_or("?"),
-        config.modules,
-        config.episodes,
+        args,
+        config,
+        "cubes (3D)",
         secs,
-        args.seed,
-        last.len(),
-        last.iter().sum::<f64>() / last.len().max(1) as f64
-    )?;
-    writeln!(
-        out,
-        "wrote {} and {}",
-        args.out.display(),
-        curve_path.display()
-    )?;
-    Ok(())
+        &trained.curve,
+        curve_path,
+    )
 }
 
 fn curve_path_for(out: &std::path::Path) -> PathBuf {
