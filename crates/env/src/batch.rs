@@ -14,7 +14,7 @@ const CHUNK: usize = 16;
 
 /// What a call writes, row `e * M + i` for module `i` of robot `e` (or row
 /// `e` in turn mode), each slice the caller's: `obs` `k` bytes a row,
-/// `mask` 9.
+/// `mask` 9. [`Outputs::split`] cuts it into each robot's part, of the same shape.
 pub struct Outputs<'a> {
     pub obs: &'a mut [u8],
     pub mask: &'a mut [u8],
@@ -33,21 +33,10 @@ pub struct Outputs<'a> {
     pub final_obs: &'a mut [u8],
 }
 
-/// One robot's part of [`Outputs`].
-struct Rows<'a> {
-    obs: &'a mut [u8],
-    mask: &'a mut [u8],
-    reward: &'a mut [f32],
-    terminated: &'a mut [bool],
-    truncated: &'a mut [bool],
-    failed: &'a mut [bool],
-    final_obs: &'a mut [u8],
-}
-
 impl<'a> Outputs<'a> {
-    /// Each robot's rows: `per` rows of observations and flags (`M`, or 1
+    /// Each robot's part: `per` rows of observations and flags (`M`, or 1
     /// in turn mode) and `m` of rewards.
-    fn split(self, per: usize, m: usize, k: usize) -> Vec<Rows<'a>> {
+    fn split(self, per: usize, m: usize, k: usize) -> Vec<Outputs<'a>> {
         let Outputs {
             obs,
             mask,
@@ -65,7 +54,7 @@ impl<'a> Outputs<'a> {
             .zip(failed.chunks_mut(per))
             .zip(final_obs.chunks_mut(per * k))
             .map(
-                |((((((obs, mask), reward), terminated), truncated), failed), final_obs)| Rows {
+                |((((((obs, mask), reward), terminated), truncated), failed), final_obs)| Outputs {
                     obs,
                     mask,
                     reward,
