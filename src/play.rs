@@ -7,7 +7,10 @@ use crate::progress::{self, Steps, LONG_RUN};
 use crate::run::RunConfig;
 use anyhow::{bail, Result};
 use serde::Serialize;
-use srmr_draw::{animation_gif, film_strip_svg, text_frames, Frame, Scenery, Style};
+use srmr_draw::{
+    animation_gif, cube_animation_gif, cube_strip_svg, film_strip_svg, text_frames, CubeFrame,
+    Frame, Scenery, Style,
+};
 use srmr_lab::files::{check_distinct, commit_all, Output};
 use srmr_lattice::{stream, Action, Cell, Observer, Robot};
 use std::io::Write;
@@ -169,9 +172,9 @@ fn refuse_outgrown(robot: &Robot) -> Result<()> {
     Ok(())
 }
 
-/// `count` steps from 0 to `steps`, evenly spaced.
-/// `srmr play --policy CUBES.json [--svg FILE]`: one run of a 3D policy on
-/// its start block, drawn as a cube film strip (six frames, or --frames).
+/// `srmr play --policy CUBES.json [--svg FILE] [--gif FILE]`: one run of a
+/// 3D policy on its start block, drawn as an isometric film strip (six
+/// frames, or --frames) and animated (every step).
 fn play_cubes(
     args: &PlayArgs,
     file: &srmr_learn::CubePolicyFile,
@@ -186,8 +189,8 @@ fn play_cubes(
     {
         bail!("a 3D policy plays on its own start block, flat, rolling East, shuffled: --modules, --shape, --world, --task and --order are for 2D");
     }
-    if args.show || args.gif.is_some() || args.trace.is_some() {
-        bail!("3D runs are drawn with --svg only so far (no --show, --gif or --trace)");
+    if args.show || args.trace.is_some() {
+        bail!("3D runs are drawn with --svg and --gif only so far (no --show or --trace)");
     }
     let steps = r.steps.unwrap_or(file.config.test.steps);
     if steps > srmr_lattice::limits::MAX_STEPS {
@@ -196,33 +199,38 @@ fn play_cubes(
             srmr_lattice::limits::MAX_STEPS
         );
     }
-    let keep = args
+    let strip = args
         .frames
         .clone()
         .unwrap_or_else(|| evenly_spaced(steps, 6));
-    if let Some(bad) = keep.iter().find(|&&f| f > steps) {
+    if let Some(bad) = strip.iter().find(|&&f| f > steps) {
         bail!("--frames: step {bad} is after the last step ({steps})");
     }
-    let mut svg_out = args.svg.as_deref().map(Output::create).transpose()?;
-    struct Frames(Vec<usize>, Vec<srmr_draw::CubeFrame>);
-    impl Frames {
-        fn take(&mut self, step: usize, robot: &srmr_cubes::Robot) {
-            if self.0.contains(&step) {
-                let cells = robot.cells().iter().map(|c| [c.x, c.y, c.z]).collect();
-                self.1.push(srmr_draw::CubeFrame { step, cells });
-            }
-        }
+    // The GIF shows every step; the strip alone needs only its own.
+    let keep = args.gif.is_none().then(|| strip.clone());
+    let kept = keep.as_ref().map_or(steps + 1, Vec::len);
+    let modules = file.config.modules;
+    if kept.saturating_mul(modules) > MAX_FRAME_CELLS {
+        bail!(
+            "drawing {kept} steps of {modules} cubes keeps {} cube positions; srmr's limit is {MAX_FRAME_CELLS} (give fewer --steps, or --svg with --frames)",
+            kept.saturating_mul(modules)
+        );
     }
-    impl srmr_cubes::Observer for Frames {
-        fn start(&mut self, robot: &srmr_cubes::Robot) {
-            self.take(0, robot);
-        }
-        fn step_end(&mut self, t: usize, robot: &srmr_cubes::Robot) {
-            self.take(t + 1, robot);
-        }
-    }
-    let mut frames = Frames(keep, Vec::new());
-    let mut robot = srmr_cubes::Robot::block(file.config.modules)?;
+    let named: Vec<(&str, &std::path::Path)> = [("--svg", &args.svg), ("--gif", &args.gif)]
+        .into_iter()
+        .filter_map(|(flag, p)| Some((flag, p.as_deref()?)))
+        .collect();
+    check_distinct(&named)?;
+    // Checked (and their temporary files made) before the run.
+    let mut outputs = named
+        .iter()
+        .map(|(_, p)| Output::create(p))
+        .collect::<Result<Vec<Output>, _>>()?;
+    let mut frames = CubeFrames {
+        keep,
+        frames: Vec::new(),
+    };
+    let mut robot = srmr_cubes::Robot::block(modules)?;
     let episode = srmr_cubes::Episode {
         steps,
         ..srmr_cubes::Episode::default()
@@ -242,14 +250,56 @@ fn play_cubes(
         r.seed,
         result.failed
     )?;
-    if let (Some(mut svg), Some(path)) = (svg_out.take(), &args.svg) {
-        svg.write(srmr_draw::cube_strip_svg(&frames.1, &[], &Style::default()).as_bytes())?;
-        commit_all(vec![svg])?;
+    let style = Style::default();
+    let mut finished = Vec::new();
+    if args.svg.is_some() {
+        let chosen: Vec<CubeFrame> = frames
+            .frames
+            .iter()
+            .filter(|f| strip.contains(&f.step))
+            .cloned()
+            .collect();
+        let mut svg = outputs.remove(0);
+        svg.write(cube_strip_svg(&chosen, &[], &style)?.as_bytes())?;
+        finished.push(svg);
+    }
+    if args.gif.is_some() {
+        let gif = outputs.remove(0);
+        cube_animation_gif(&frames.frames, &[], &style, 150, gif.temp_path())?;
+        finished.push(gif);
+    }
+    commit_all(finished)?;
+    for (_, path) in &named {
         writeln!(out, "wrote {}", path.display())?;
     }
     Ok(())
 }
 
+/// Keeps a 3D run's frames: of the `keep` steps, or of every step.
+struct CubeFrames {
+    keep: Option<Vec<usize>>,
+    frames: Vec<CubeFrame>,
+}
+
+impl CubeFrames {
+    fn take(&mut self, step: usize, robot: &srmr_cubes::Robot) {
+        if self.keep.as_ref().is_none_or(|k| k.contains(&step)) {
+            let cells = robot.cells().iter().map(|c| [c.x, c.y, c.z]).collect();
+            self.frames.push(CubeFrame { step, cells });
+        }
+    }
+}
+
+impl srmr_cubes::Observer for CubeFrames {
+    fn start(&mut self, robot: &srmr_cubes::Robot) {
+        self.take(0, robot);
+    }
+    fn step_end(&mut self, t: usize, robot: &srmr_cubes::Robot) {
+        self.take(t + 1, robot);
+    }
+}
+
+/// `count` steps from 0 to `steps`, evenly spaced.
 fn evenly_spaced(steps: usize, count: usize) -> Vec<usize> {
     let mut v: Vec<usize> = (0..count)
         .map(|k| (k * steps + (count - 1) / 2) / (count - 1))

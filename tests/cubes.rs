@@ -195,7 +195,67 @@ fn a_3d_policy_plays_as_a_film_and_the_2d_commands_refuse_it() {
     assert_eq!(svg.matches("t = ").count(), 3);
     let o = srmr(d, &["play", "--policy", "c.json", "--show"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--svg only"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--svg and --gif only"));
+}
+
+#[test]
+fn a_3d_run_is_animated_and_bad_outputs_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let o = srmr(
+        d,
+        &[
+            "train",
+            "--dimensions",
+            "3",
+            "--modules",
+            "4",
+            "--episodes",
+            "50",
+            "--quiet",
+            "--out",
+            "c.json",
+        ],
+    );
+    assert!(o.status.success());
+    let play = |extra: &[&str]| {
+        let mut args = vec!["play", "--policy", "c.json", "--steps", "12"];
+        args.extend_from_slice(extra);
+        srmr(d, &args)
+    };
+    let o = play(&["--gif", "run.gif", "--svg", "run.svg"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // One GIF frame per step and the start, all one size.
+    let file = std::fs::File::open(d.join("run.gif")).unwrap();
+    let mut decoder = gif::DecodeOptions::new().read_info(file).unwrap();
+    let mut count = 0;
+    while decoder.read_next_frame().unwrap().is_some() {
+        count += 1;
+    }
+    assert_eq!(count, 13);
+    // The strip keeps its six evenly spaced frames beside the animation.
+    let svg = std::fs::read_to_string(d.join("run.svg")).unwrap();
+    assert_eq!(svg.matches("t = ").count(), 6);
+    // Same seed, same pictures.
+    let first = std::fs::read(d.join("run.gif")).unwrap();
+    assert!(play(&["--gif", "run.gif"]).status.success());
+    assert_eq!(std::fs::read(d.join("run.gif")).unwrap(), first);
+    for bad in [
+        &["--gif", "no-such-dir/run.gif"][..],
+        &["--gif", "x.gif", "--svg", "x.gif"],
+        &["--gif", "y.gif", "--svg", "no-such-dir/y.svg"],
+        &["--gif", "z.gif", "--frames", "13"],
+    ] {
+        let o = play(bad);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}");
+        assert!(!String::from_utf8_lossy(&o.stderr).is_empty(), "{bad:?}");
+    }
+    let mut left: Vec<String> = std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    left.sort();
+    assert_eq!(left, ["c.curve.csv", "c.json", "run.gif", "run.svg"]);
 }
 
 #[test]

@@ -1,9 +1,10 @@
 //! Film strips of sliding cubes: `cargo run --release -p srmr-draw --example
 //! cubes -- OUT.svg [random|learned] [SEED]`: 27 cubes under the random
-//! controller, or 8 cubes under GAPS after 50,000 episodes.
+//! controller, or 8 cubes under GAPS after 50,000 episodes. An OUT ending
+//! in `.png` writes the strip as PNG, in `.gif` the animation.
 
 use srmr_cubes::{Cell, Episode, Observer, Robot, Uniform};
-use srmr_draw::{cube_strip_svg, CubeFrame, Style};
+use srmr_draw::{cube_animation_gif, cube_strip_png, cube_strip_svg, CubeFrame, Style};
 use srmr_lattice::stream;
 use srmr_learn::{run_cubes, train_cubes, LearnConfig};
 
@@ -62,7 +63,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .run(&mut robot, &mut Uniform, &mut rng, &mut frames)
             .reward()
     };
-    std::fs::write(&out, cube_strip_svg(&frames.0, &[], &Style::default()))?;
+    let style = Style::default();
+    match std::path::Path::new(&out)
+        .extension()
+        .and_then(|e| e.to_str())
+    {
+        Some("png") => cube_strip_png(&frames.0, &[], &style, out.as_ref())?,
+        Some("gif") => cube_animation_gif(&frames.0, &[], &style, 300, out.as_ref())?,
+        _ => std::fs::write(&out, cube_strip_svg(&frames.0, &[], &style)?)?,
+    }
     println!("reward {reward:.2}; wrote {out}");
     Ok(())
 }

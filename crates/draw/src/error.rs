@@ -20,6 +20,15 @@ pub enum DrawError {
         module: usize,
         cell: Cell,
     },
+    /// A cube stands in the ground (`z < 0`), which no valid robot of
+    /// sliding cubes does.
+    #[error("frame {index} (step {step}): cube {module} at {cell:?} is inside the ground")]
+    CubeInGround {
+        index: usize,
+        step: usize,
+        module: usize,
+        cell: [i32; 3],
+    },
     /// A style knob has a value that cannot be drawn (zero cell size, empty palette...).
     #[error("invalid style: {0}")]
     InvalidStyle(&'static str),

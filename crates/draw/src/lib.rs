@@ -9,8 +9,10 @@
 //! - [`animation_gif`]: one GIF frame per [`Frame`], labelled the same way
 //!   above the world; frames after the first store only the pixels that
 //!   changed, so long runs stay small.
-//! - [`cube_strip_svg`]: robots of sliding cubes (`docs/cubes.md`), each
-//!   [`CubeFrame`] a cabinet view with hidden faces painted over.
+//! - [`cube_strip_svg`] / [`cube_strip_png`], [`cube_animation_gif`],
+//!   [`cube_frame_rgb`]: robots of sliding cubes (`docs/cubes.md`), each
+//!   [`CubeFrame`] an isometric panel (East to the lower right, `+y` to the
+//!   upper right), cubes back to front with only their visible faces.
 //! - [`learning_curves_svg`] / [`learning_curves_png`]: a [`CurveFigure`]
 //!   of learning curves ([`Series`]) with standard-error bars, as in the
 //!   paper's figures 6, 7 and 10.
@@ -61,12 +63,14 @@
 //! ```
 
 mod animation;
+mod cube_animation;
 mod cubes;
 mod curves;
 mod delta;
 mod error;
 mod font;
 mod frame;
+mod iso;
 mod output;
 mod paint;
 mod placement;
@@ -77,7 +81,8 @@ mod style;
 mod text;
 
 pub use animation::{animation_gif, frame_rgb};
-pub use cubes::{cube_strip_svg, CubeFrame};
+pub use cube_animation::{cube_animation_gif, cube_frame_rgb};
+pub use cubes::{cube_strip_png, cube_strip_svg, CubeFrame};
 pub use curves::{
     learning_curves_png, learning_curves_svg, CurveFigure, Series, CURVE_SIZE, DODGE_PX,
 };

@@ -12,10 +12,10 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
 /// SVG is vector; only keep coordinates far from i32 overflow.
-const SVG_SIDE_LIMIT: i64 = 1 << 28;
+pub(crate) const SVG_SIDE_LIMIT: i64 = 1 << 28;
 /// Bitmaps: at most 64 Mpixel (about 200 MB of RGB) and 32768 px a side.
 pub(crate) const BITMAP_AREA_LIMIT: i64 = 1 << 26;
-const BITMAP_SIDE_LIMIT: i64 = 1 << 15;
+pub(crate) const BITMAP_SIDE_LIMIT: i64 = 1 << 15;
 
 /// The film strip as SVG text. See [`Style`] for what is drawn.
 pub fn film_strip_svg(frames: &[Frame], style: &Style) -> Result<String, DrawError> {
