@@ -298,3 +298,55 @@ fn what_runs_2d_only_refuses_a_3d_config_and_says_why() {
     );
     assert!(String::from_utf8_lossy(&o.stderr).contains("table view"));
 }
+
+#[test]
+fn the_catalogue_draws_3d_test_runs_stuck_and_good() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::create_dir(d.join("cat")).unwrap();
+    let paper = concat!(env!("CARGO_MANIFEST_DIR"), "/experiments/paper-results.toml");
+    std::fs::copy(paper, d.join("cat/paper-results.toml")).unwrap();
+    std::fs::write(
+        d.join("cat/c.toml"),
+        "id = \"c\"\ntitle = \"t\"\npaper = \"p\"\n[base]\ndimensions = 3\n[[conditions]]\nname = \"GAPS\"\nmodules = 8\n[[conditions]]\nname = \"random\"\ncontroller = \"random\"\nmodules = 8\n",
+    )
+    .unwrap();
+    let reproduce = || {
+        srmr(
+            d,
+            &[
+                "reproduce",
+                "--catalogue",
+                "cat",
+                "--scale",
+                "tiny",
+                "--out",
+                "r",
+                "--quiet",
+            ],
+        )
+    };
+    let o = reproduce();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report = std::fs::read_to_string(d.join("r/report.md")).unwrap();
+    // Every picture the report links is there, as SVG and PNG.
+    let links: Vec<&str> = report
+        .split("](")
+        .skip(1)
+        .map(|s| s.split(')').next().unwrap())
+        .filter(|s| s.ends_with("-stuck.svg") || s.ends_with("-good.svg"))
+        .collect();
+    assert!(links.iter().any(|l| l.starts_with("c-gaps")), "{report}");
+    assert!(links.iter().any(|l| l.starts_with("c-random")), "{report}");
+    for l in &links {
+        let svg = std::fs::read_to_string(d.join("r").join(l)).unwrap();
+        assert_eq!(svg.matches("t = ").count(), 6, "{l}");
+        assert!(d.join("r").join(l.replace(".svg", ".png")).is_file(), "{l}");
+    }
+    // The frames are kept with the trial, so a second report draws the same.
+    let first = std::fs::read(d.join("r").join(links[0])).unwrap();
+    let o = reproduce();
+    assert!(o.status.success());
+    assert!(String::from_utf8_lossy(&o.stdout).contains("0 trials run"));
+    assert_eq!(std::fs::read(d.join("r").join(links[0])).unwrap(), first);
+}

@@ -1,14 +1,18 @@
 //! The `films` view: one test run per condition and test world, drawn as a
 //! film strip with its obstacles and goal, so a reader sees how a gait
-//! crosses a terrain, or where it gets stuck.
+//! crosses a terrain, or where it gets stuck. 3D conditions get their
+//! kept test runs drawn instead (`cube_films`): 3D trials keep no policy.
 
 use crate::catalogue::{label, Experiment, Subject};
 use crate::report::{best, figure, slug, Loaded};
 use crate::store::StoreError;
 use srmr_control::{builtin, RuleSet, Uniform};
-use srmr_draw::{film_strip_png, film_strip_svg, Recorder, Scenery, Style};
+use srmr_draw::{
+    cube_strip_png, cube_strip_svg, film_strip_png, film_strip_svg, CubeFrame, Recorder, Scenery,
+    Style,
+};
 use srmr_lattice::{stream, Controller, Episode, World};
-use srmr_learn::PolicyController;
+use srmr_learn::{CubeFilm, PolicyController};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -66,6 +70,83 @@ pub(crate) fn films(dir: &Path, e: &Experiment, loaded: &[Loaded]) -> Result<Str
                 label(l.condition)
             );
         }
+    }
+    Ok(out)
+}
+
+/// For each 3D condition, its first stuck test run (the lowest trial
+/// with one) and its best run that was not stuck (over all trials), of
+/// the experiment's first test, drawn as isometric strips from the frames
+/// the trials kept. Empty for an experiment without 3D conditions.
+pub(crate) fn cube_films_view(
+    dir: &Path,
+    e: &Experiment,
+    loaded: &[Loaded],
+) -> Result<String, StoreError> {
+    let mut out = String::new();
+    for l in loaded {
+        let subject = &l.condition.subject;
+        if subject.dimensions() != 3 || matches!(subject, Subject::Adapt(_)) {
+            continue;
+        }
+        let key = e.tests[0].for_subject(subject).key();
+        let films = || {
+            l.records.iter().flat_map(|r| {
+                let films = r.films.get(&key).map_or(&[][..], |f| &f[..]);
+                films.iter().map(move |f| (r, f))
+            })
+        };
+        let stuck = films()
+            .filter(|(_, f)| f.stuck)
+            .min_by_key(|(r, f)| (r.trial, f.run));
+        let good = films().filter(|(_, f)| !f.stuck).fold(
+            None,
+            |best: Option<(&crate::TrialRecord, &CubeFilm)>, x| match best {
+                Some(b) if b.1.reward >= x.1.reward => Some(b),
+                _ => Some(x),
+            },
+        );
+        for (what, pick) in [("stuck", stuck), ("good", good)] {
+            let Some((record, film)) = pick else {
+                continue;
+            };
+            let frames: Vec<CubeFrame> = film
+                .frames
+                .iter()
+                .map(|f| CubeFrame {
+                    step: f.step,
+                    cells: f.cells.clone(),
+                })
+                .collect();
+            let style = Style::default();
+            let stem = format!("{}-{}-{what}", e.id, slug(&label(l.condition)));
+            let Some(name) = figure(dir, &stem, cube_strip_svg(&frames, &[], &style), |p| {
+                cube_strip_png(&frames, &[], &style, p)
+            })?
+            else {
+                continue;
+            };
+            let why = match what {
+                "stuck" => "its first stuck test run",
+                _ => "its best test run that was not stuck",
+            };
+            let _ = writeln!(
+                out,
+                "*{}: {why}, trial {} (seed {}), run {}, reward {:.2}.*\n\n![{} ({what})]({name})\n",
+                label(l.condition),
+                record.trial,
+                record.seed,
+                film.run,
+                film.reward,
+                label(l.condition)
+            );
+        }
+    }
+    if !out.is_empty() {
+        out.insert_str(
+            0,
+            "Test runs drawn (isometric: East to the lower right; six of the steps):\n\n",
+        );
     }
     Ok(out)
 }

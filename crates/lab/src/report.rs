@@ -520,7 +520,7 @@ fn experiment_section(
     }
     match e.view {
         _ if !variant.is_empty() => {}
-        View::Table => {}
+        View::Table => out += &crate::films::cube_films_view(dir, e, loaded)?,
         View::Rules => out += &rules_view(dir, e, loaded)?,
         View::HandVsLearned => out += &hand_vs_learned(dir, e, loaded, paper, &mut checks)?,
         View::StuckPictures => out += &stuck_pictures(dir, e, loaded)?,

@@ -6,7 +6,7 @@ use crate::catalogue::{Experiment, Scale, Subject};
 use serde::{Deserialize, Serialize};
 use srmr_lattice::limits::{MAX_JSON_BYTES, MAX_TEXT_BYTES};
 use srmr_lattice::InputError;
-use srmr_learn::{PolicyFile, TestRun, MAX_EPISODES};
+use srmr_learn::{CubeFilm, PolicyFile, TestRun, MAX_EPISODES};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
@@ -58,6 +58,12 @@ pub struct TrialRecord {
     /// A6); empty for other trials.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub measures: BTreeMap<String, f64>,
+    /// A 3D trial's test runs drawn, per test protocol key: its first stuck
+    /// run and its best other one (`srmr_learn::cube_films`), for the
+    /// report's pictures, as 3D trials keep no policy. Empty (and not
+    /// written) for 2D trials, whose files stay as they were.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub films: BTreeMap<String, Vec<CubeFilm>>,
     /// Not part of the results: differs between runs.
     pub wall_seconds: f64,
 }

@@ -11,7 +11,10 @@ use crate::store::{
 };
 use rayon::prelude::*;
 use srmr_control::{builtin, Uniform};
-use srmr_learn::{test_policies, test_runs, train, Mode, PolicyFile, TestProtocol, TestRun};
+use srmr_learn::{
+    cube_films, test_cube_runs, test_policies, test_runs, train, Mode, PolicyFile, TestProtocol,
+    TestRun,
+};
 use std::collections::btree_map::{BTreeMap, Entry};
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -164,6 +167,20 @@ impl Job {
             Subject::Adapt(a) => a.config.episodes.div_ceil(CURVE_BLOCK as u64) as usize,
             Subject::Controller { .. } => 0,
         };
+        // A 3D trial draws its tests' runs (none for a 2D trial).
+        let drawn = self.subject.dimensions() == 3 && !matches!(self.subject, Subject::Adapt(_));
+        for t in self.tests.iter().filter(|_| drawn) {
+            match record.films.get(&t.key()) {
+                None => return Err(format!("no films of the test `{}`", t.key())),
+                Some(films) if films.iter().any(|f| f.run >= t.runs) => {
+                    return Err(format!("a film of a run the test `{}` has not", t.key()))
+                }
+                Some(_) => {}
+            }
+        }
+        if !drawn && !record.films.is_empty() {
+            return Err("films, and only 3D trials have them".into());
+        }
         if matches!(self.subject, Subject::Adapt(_)) && record.measures.is_empty() {
             return Err("no measures of its arm".into());
         }
@@ -257,6 +274,7 @@ pub fn run_job(job: &Job) -> TrialRecord {
     };
     let test_seed = |t: &Test| fnv1a(format!("{seed}/{}", t.key()).as_bytes());
     let mut measures = BTreeMap::new();
+    let mut films = BTreeMap::new();
     let (curve, policy) = match &job.subject {
         Subject::Adapt(a) => {
             let (rewards, m) = run_arm(a, seed);
@@ -266,12 +284,10 @@ pub fn run_job(job: &Job) -> TrialRecord {
         Subject::Learn(config) if config.dimensions == 3 => {
             let trained = srmr_learn::train_cubes(config, seed);
             for t in &job.tests {
-                let runs = srmr_learn::test_cube_runs(
-                    Some(&trained.policies),
-                    config.modules,
-                    &protocol(t),
-                    test_seed(t),
-                );
+                let (p, modules) = (Some(&trained.policies[..]), config.modules);
+                let runs = test_cube_runs(p, modules, &protocol(t), test_seed(t));
+                let drawn = cube_films(p, modules, &protocol(t), test_seed(t), &runs);
+                films.insert(t.key(), drawn);
                 tests.insert(t.key(), runs);
             }
             (blocks(&trained.curve), None)
@@ -282,7 +298,9 @@ pub fn run_job(job: &Job) -> TrialRecord {
             ..
         } => {
             for t in &job.tests {
-                let runs = srmr_learn::test_cube_runs(None, *modules, &protocol(t), test_seed(t));
+                let runs = test_cube_runs(None, *modules, &protocol(t), test_seed(t));
+                let drawn = cube_films(None, *modules, &protocol(t), test_seed(t), &runs);
+                films.insert(t.key(), drawn);
                 tests.insert(t.key(), runs);
             }
             (Vec::new(), None)
@@ -348,6 +366,7 @@ pub fn run_job(job: &Job) -> TrialRecord {
         tests,
         policy,
         measures,
+        films,
         wall_seconds: started.elapsed().as_secs_f64(),
     }
 }

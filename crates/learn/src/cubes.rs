@@ -729,3 +729,39 @@ pub fn test_cube_runs(
         })
         .collect()
 }
+
+/// Test run `k` of [`test_cube_runs`] again, its first `T` steps (those
+/// its reward and stuck criterion read) watched by `observer`: the same
+/// start, stream and actor, so the same moves.
+pub(crate) fn replay_cube_test_run<O: srmr_cubes::Observer>(
+    policies: Option<&[CubePolicy]>,
+    modules: usize,
+    protocol: &crate::TestProtocol,
+    seed: u64,
+    k: u64,
+    observer: &mut O,
+) {
+    let mut rng = srmr_lattice::stream(seed, 2 * k);
+    let mut robot = Robot::block(modules).expect("a checked size");
+    if policies.is_some_and(|p| p.len() > 1) {
+        robot.shuffle_modules(&mut rng);
+    }
+    let episode = Episode {
+        steps: protocol.steps,
+        order: protocol.order,
+    };
+    match policies {
+        Some(p) => {
+            let mut p = p.to_vec();
+            let mut actor = Actor {
+                policies: &mut p,
+                init: 0.0,
+                learning: false,
+            };
+            episode.run(&mut robot, &mut actor, &mut rng, observer);
+        }
+        None => {
+            episode.run(&mut robot, &mut srmr_cubes::Uniform, &mut rng, observer);
+        }
+    }
+}

@@ -33,6 +33,7 @@
 
 mod adapt;
 mod config;
+mod cube_films;
 mod cubes;
 mod distill;
 mod evaluate;
@@ -57,6 +58,7 @@ pub use config::{
     ConfigError, Incremental, Init, LearnConfig, Learner, Mode, ObservationKind, SupportKind,
     TestProtocol,
 };
+pub use cube_films::{cube_films, CubeFilm, CubeFilmFrame};
 pub use cubes::{
     check_cubes, mirror_observation, run_cubes, test_cube_runs, test_cubes, train_cubes,
     CubePolicy, CubePolicyFile, CubePolicyRecord, CubeTrained,
