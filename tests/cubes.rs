@@ -304,7 +304,10 @@ fn the_catalogue_draws_3d_test_runs_stuck_and_good() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     std::fs::create_dir(d.join("cat")).unwrap();
-    let paper = concat!(env!("CARGO_MANIFEST_DIR"), "/experiments/paper-results.toml");
+    let paper = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/experiments/paper-results.toml"
+    );
     std::fs::copy(paper, d.join("cat/paper-results.toml")).unwrap();
     std::fs::write(
         d.join("cat/c.toml"),
@@ -349,4 +352,21 @@ fn the_catalogue_draws_3d_test_runs_stuck_and_good() {
     assert!(o.status.success());
     assert!(String::from_utf8_lossy(&o.stdout).contains("0 trials run"));
     assert_eq!(std::fs::read(d.join("r").join(links[0])).unwrap(), first);
+    // A 3D trial file without its films does not count: it is run again.
+    let trial = std::fs::read_dir(d.join("r/trials"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .min()
+        .unwrap();
+    let mut record: Value = serde_json::from_slice(&std::fs::read(&trial).unwrap()).unwrap();
+    assert!(record["films"].as_object().is_some_and(|f| !f.is_empty()));
+    record.as_object_mut().unwrap().remove("films");
+    std::fs::write(&trial, serde_json::to_vec(&record).unwrap()).unwrap();
+    let o = reproduce();
+    assert!(o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("1 trials run"),
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
+    );
 }
