@@ -138,7 +138,7 @@ mod tests {
             step: 0,
             cells: vec![[0, 0, -2]],
         };
-        assert!(cube_animation_gif(&[sunk.clone()], &[], &style, 100, &path).is_err());
+        assert!(cube_animation_gif(std::slice::from_ref(&sunk), &[], &style, 100, &path).is_err());
         assert!(cube_frame_rgb(&[], &sunk, &[], &style).is_err());
         let missing = dir.path().join("no-such-dir").join("x.gif");
         assert!(cube_animation_gif(&[pair(0, 0)], &[], &style, 100, &missing).is_err());

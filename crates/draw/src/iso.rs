@@ -89,9 +89,9 @@ impl Box3 {
         for c in cells {
             let c = c.map(i64::from);
             let b = b.get_or_insert(Box3 { lo: c, hi: c });
-            for k in 0..3 {
-                b.lo[k] = b.lo[k].min(c[k]);
-                b.hi[k] = b.hi[k].max(c[k]);
+            for (k, v) in c.into_iter().enumerate() {
+                b.lo[k] = b.lo[k].min(v);
+                b.hi[k] = b.hi[k].max(v);
             }
         }
         b.map(|b| Box3 {
