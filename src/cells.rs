@@ -1,6 +1,7 @@
 //! `srmr inspect CELLS.json`: a robot given as a JSON cell list, 2D
 //! (`[x, y]`) or 3D (`[x, y, z]`, `docs/cubes.md`), and what each module
-//! sees and may do: `{"modules": [{"cell", "seen", "moves"}]}`.
+//! sees and may do: `{"modules": [{"cell", "seen", "moves"}]}`; 3D shape
+//! files report the same way.
 
 use anyhow::{anyhow, bail, Result};
 use serde::{Deserialize, Serialize};
@@ -57,13 +58,23 @@ pub fn inspect(name: &str, text: &str) -> Result<String> {
 }
 
 fn three(name: &str, list: &CellList) -> Result<Report> {
-    use srmr_cubes::{Action, Cell, Robot};
+    use srmr_cubes::{Cell, Robot};
     let cell = |c: &Vec<i32>| Cell::new(c[0], c[1], c[2]);
     let robot = Robot::with_obstacles(
         list.cells.iter().map(cell).collect(),
         list.obstacles.iter().map(cell).collect(),
     )
     .map_err(|e| anyhow!("{name}: {e}"))?;
+    Ok(cube_report(&robot))
+}
+
+/// The report of a 3D shape file's robot, as one line of JSON.
+pub fn inspect_cubes(robot: &srmr_cubes::Robot) -> Result<String> {
+    Ok(serde_json::to_string(&cube_report(robot))?)
+}
+
+fn cube_report(robot: &srmr_cubes::Robot) -> Report {
+    use srmr_cubes::Action;
     let modules = (0..robot.len())
         .map(|i| {
             let p = robot.cell(i);
@@ -85,7 +96,7 @@ fn three(name: &str, list: &CellList) -> Result<Report> {
             }
         })
         .collect();
-    Ok(Report { modules })
+    Report { modules }
 }
 
 fn two(name: &str, list: &CellList) -> Result<Report> {

@@ -129,28 +129,16 @@ struct CubeEval {
 }
 
 /// `srmr eval --policy CUBES.json`: test runs of a 3D policy on its start
-/// block (`--steps`, `--seed`, `--runs`; the other run options are 2D's).
+/// robot, a block (`--modules`) or a 3D shape file (`--world`); `--steps`,
+/// `--seed`, `--runs`.
 fn eval_cubes(
     args: &EvalArgs,
     file: &srmr_learn::CubePolicyFile,
     out: &mut dyn Write,
 ) -> Result<()> {
     let r = &args.run;
-    if r.shape.is_some() || r.world.world.is_some() || r.world.task.is_some() || r.order.is_some() {
-        bail!("a 3D policy is tested on its own start block, flat, rolling East, shuffled: --shape, --world, --task and --order are for 2D");
-    }
-    if r.modules.is_some_and(|m| m != file.config.modules)
-        && file.config.mode == srmr_learn::Mode::Distributed
-    {
-        bail!(
-            "--modules: a distributed policy has one policy per module ({})",
-            file.config.modules
-        );
-    }
-    let modules = r.modules.unwrap_or(file.config.modules);
-    if srmr_cubes::Robot::block(modules).is_err() {
-        bail!("--modules {modules}: too many cubes for srmr's grid");
-    }
+    let start = crate::cubes::start(r, file)?;
+    let modules = start.len();
     let steps = r.steps.unwrap_or(file.config.test.steps);
     if steps > srmr_lattice::limits::MAX_STEPS {
         bail!(
@@ -158,7 +146,7 @@ fn eval_cubes(
             srmr_lattice::limits::MAX_STEPS
         );
     }
-    let rewards = srmr_learn::test_cubes(&file.policies(), modules, steps, args.runs, r.seed);
+    let rewards = srmr_learn::test_cubes(&file.policies(), &start, steps, args.runs, r.seed);
     let (mean, sd) = (srmr_learn::mean(&rewards), srmr_learn::sd(&rewards));
     if args.json {
         let report = CubeEval {

@@ -30,6 +30,12 @@ pub fn run(args: &InspectArgs, out: &mut dyn std::io::Write) -> Result<()> {
         writeln!(out, "{}", crate::cells::inspect(&name, &text)?)?;
         return Ok(());
     }
+    if srmr_cubes::CubeShape::is_cube_text(&text) {
+        let name = args.shape.display().to_string();
+        let robot = srmr_cubes::CubeShape::parse(&text, &name)?.into_robot();
+        writeln!(out, "{}", crate::cells::inspect_cubes(&robot)?)?;
+        return Ok(());
+    }
     let robot = Shape::read(&args.shape)?.into_robot();
     let executable = robot.executable_all();
     let report = Report {

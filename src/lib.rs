@@ -15,6 +15,7 @@ mod cells;
 mod cli;
 mod config;
 mod controller;
+mod cubes;
 mod eval;
 mod export;
 mod inspect;

@@ -178,14 +178,7 @@ fn play_cubes(
     out: &mut dyn Write,
 ) -> Result<()> {
     let r = &args.run;
-    if r.shape.is_some()
-        || r.world.world.is_some()
-        || r.world.task.is_some()
-        || r.order.is_some()
-        || r.modules.is_some()
-    {
-        bail!("a 3D policy plays on its own start block, flat, rolling East, shuffled: --modules, --shape, --world, --task and --order are for 2D");
-    }
+    let mut robot = crate::cubes::start(r, file)?;
     if args.show || args.gif.is_some() || args.trace.is_some() {
         bail!("3D runs are drawn with --svg only so far (no --show, --gif or --trace)");
     }
@@ -222,11 +215,11 @@ fn play_cubes(
         }
     }
     let mut frames = Frames(keep, Vec::new());
-    let mut robot = srmr_cubes::Robot::block(file.config.modules)?;
     let episode = srmr_cubes::Episode {
         steps,
         ..srmr_cubes::Episode::default()
     };
+    let obstacles: Vec<[i32; 3]> = robot.obstacles().iter().map(|c| [c.x, c.y, c.z]).collect();
     let result = srmr_learn::run_cubes(
         &file.policies(),
         &mut robot,
@@ -243,7 +236,7 @@ fn play_cubes(
         result.failed
     )?;
     if let (Some(mut svg), Some(path)) = (svg_out.take(), &args.svg) {
-        svg.write(srmr_draw::cube_strip_svg(&frames.1, &[], &Style::default()).as_bytes())?;
+        svg.write(srmr_draw::cube_strip_svg(&frames.1, &obstacles, &Style::default()).as_bytes())?;
         commit_all(vec![svg])?;
         writeln!(out, "wrote {}", path.display())?;
     }

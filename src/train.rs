@@ -26,7 +26,24 @@ pub fn run(args: &TrainArgs, out: &mut dyn Write) -> Result<()> {
             .filter_map(|(k, v)| Some((k.to_string(), v?))),
     );
     let mut config = crate::config::load(args.config.as_deref(), &overrides)?;
-    if let Some(spec) = &args.world.world {
+    let cubes = match &args.world.world {
+        Some(spec) => crate::world::cube_shape(spec)?,
+        None => None,
+    };
+    if let Some(shape) = &cubes {
+        // A 3D shape file makes the trial 3D.
+        if args.dimensions == Some(2) {
+            anyhow::bail!(
+                "--dimensions 2: {} is a 3D world",
+                args.world.world.as_deref().unwrap_or_default()
+            );
+        }
+        config.cubes = Some(srmr_learn::CubeWorld::of_shape(shape));
+        config.dimensions = 3;
+        if args.modules.is_none() {
+            config.modules = shape.robot().len();
+        }
+    } else if let Some(spec) = &args.world.world {
         config.world = crate::world::terrain(spec)?;
     }
     if let Some(spec) = &args.world.task {

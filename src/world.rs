@@ -3,6 +3,7 @@
 
 use crate::cli::WorldCommandArgs;
 use anyhow::{anyhow, bail, Result};
+use srmr_cubes::CubeShape;
 use srmr_lab::files::Output;
 use srmr_lattice::{Cell, Shape, TaskSpec, Terrain};
 use std::io::Write;
@@ -11,6 +12,20 @@ use std::path::Path;
 /// `--world SPEC`: a generator (`step:height=2`) or a shape file.
 pub fn terrain(spec: &str) -> Result<Terrain> {
     Terrain::from_spec(spec).map_err(|e| anyhow!("--world {spec}: {e}"))
+}
+
+/// The 3D shape file `--world` (or `--shape`) names, if it names one
+/// (`docs/cubes.md` K11: its first line is a layer header).
+pub fn cube_shape(spec: &str) -> Result<Option<CubeShape>> {
+    let path = Path::new(spec);
+    if !path.is_file() {
+        return Ok(None);
+    }
+    let text = srmr_lattice::InputError::read(path, srmr_lattice::limits::MAX_SHAPE_BYTES)?;
+    if !CubeShape::is_cube_text(&text) {
+        return Ok(None);
+    }
+    Ok(Some(CubeShape::parse(&text, spec)?))
 }
 
 /// `--task SPEC`.
@@ -38,9 +53,22 @@ pub fn inline_files(table: &mut toml::Table, base: &Path) -> Result<()> {
             if !world.is_empty() {
                 bail!("`world.file` takes no other keys (the shape file is the whole world)");
             }
-            let robot = Shape::read(&base.join(file))?.into_robot();
-            *world = toml::Table::try_from(Terrain::of_shape(&robot))?;
-            modules = Some(robot.len() as i64);
+            let path = base.join(file);
+            if let Some(shape) = cube_shape(&path.display().to_string())? {
+                // A 3D world: the `cubes` table, in a 3D config.
+                let world = srmr_learn::CubeWorld::of_shape(&shape);
+                modules = Some(world.start.len() as i64);
+                table.remove("world");
+                table.insert(
+                    "cubes".into(),
+                    toml::Value::Table(toml::Table::try_from(world)?),
+                );
+                table.entry("dimensions").or_insert(toml::Value::Integer(3));
+            } else {
+                let robot = Shape::read(&path)?.into_robot();
+                *world = toml::Table::try_from(Terrain::of_shape(&robot))?;
+                modules = Some(robot.len() as i64);
+            }
         }
     }
     if let Some(n) = modules {

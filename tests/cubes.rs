@@ -135,16 +135,13 @@ fn train_and_eval_in_three_dimensions() {
             "--dimensions",
             "3",
             "--set",
-            "prescreen=true",
+            "observation=extended",
             "--quiet",
         ],
     );
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("dimensions"));
-    let bad = srmr(
-        d,
-        &["eval", "--policy", "a.json", "--world", "step:height=1"],
-    );
+    let bad = srmr(d, &["eval", "--policy", "a.json", "--order", "fixed"]);
     assert_eq!(bad.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("2D"));
     let bad = srmr(d, &["train", "--dimensions", "4", "--quiet"]);

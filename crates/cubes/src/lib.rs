@@ -5,7 +5,8 @@
 //! - [`Cell`], [`Action`] (19: NOP, 6 faces, 12 edge diagonals) and [`ActionSet`].
 //! - [`Robot`]: module cells among obstacles, kept valid (face-connected,
 //!   grounded) by [`Robot::try_move`]; [`Robot::executable`] the moves that
-//!   would execute; [`block_cells`] the start block.
+//!   would execute; [`block_cells`] the start block; [`CubeShape`] a robot
+//!   among obstacles read from a 3D shape file.
 //! - [`Around`]: the 26 cells around a module as a bit word, from which the
 //!   move rules and the 18-bit observation are read.
 //! - [`Episode`], [`Controller`], [`Uniform`]: running `T` steps, with the
@@ -25,8 +26,10 @@ mod action;
 mod episode;
 mod neighbourhood;
 mod robot;
+mod shape;
 
 pub use action::{Action, ActionSet, Cell, EDGES, FACES, OFFSETS};
 pub use episode::{Controller, Episode, EpisodeResult, Observer, Turn, Uniform};
-pub use neighbourhood::{bit, Around, FACE_MASK};
+pub use neighbourhood::{bit, prescreened, seen, Around, FACE_MASK};
 pub use robot::{block_cells, InvalidRobot, Robot, MAX_GRID_CELLS, MAX_MODULES};
+pub use shape::{CubeShape, MAX_LAYERS};

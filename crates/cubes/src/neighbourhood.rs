@@ -207,6 +207,32 @@ impl Around {
     }
 }
 
+/// The cells of a (18- or 26-bit) observation as modules around a module,
+/// nothing solid: the neighbourhood as the module knows it.
+pub fn seen(observation: u32) -> Around {
+    let mut occ = 0;
+    for k in 0..18 {
+        if observation >> k & 1 != 0 {
+            occ |= 1 << bit(crate::action::OFFSETS[k + 1]);
+        }
+    }
+    Around { occ, solid: 0 }
+}
+
+/// The pre-screened actions of an 18-bit observation (`docs/cubes.md`
+/// K12), derived from the move rules as `SPEC.md` section 5 is: {NOP} when
+/// the observed face neighbours are not linked through observed modules
+/// (the module may be their only link); otherwise NOP and every move the
+/// slide and convex rules allow when the observed modules are the only
+/// ones (so none into an observed module).
+pub fn prescreened(observation: u32) -> ActionSet {
+    let around = seen(observation);
+    if !around.links_faces_locally() {
+        return ActionSet::EMPTY.with(Action::NOP);
+    }
+    around.geometric().with(Action::NOP)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

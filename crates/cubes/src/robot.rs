@@ -280,6 +280,31 @@ impl Robot {
         self.is_solid(self.cells[module].offset([0, 0, -1]))
     }
 
+    /// Whether a module is at `c`.
+    pub fn holds_module(&self, c: Cell) -> bool {
+        self.grid.contains(c) && self.grid.cells[self.grid.index(c)] & MODULE != 0
+    }
+
+    /// The support bit (`docs/cubes.md` K12, `SPEC.md` section 4 with
+    /// South = down): the module has a module below it, and that one is
+    /// not grounded and has no module below it (`multi_hop` false), or the
+    /// unbroken column of modules below it reaches nothing solid (true).
+    pub fn unsupported(&self, module: usize, multi_hop: bool) -> bool {
+        let down = |c: Cell| c.offset([0, 0, -1]);
+        let mut c = down(self.cells[module]);
+        if !self.holds_module(c) {
+            return false;
+        }
+        if multi_hop {
+            while self.holds_module(down(c)) {
+                c = down(c);
+            }
+        } else if self.holds_module(down(c)) {
+            return false;
+        }
+        !self.is_solid(down(c))
+    }
+
     /// The mean `x` of the modules.
     pub fn centroid_x(&self) -> f64 {
         self.cells.iter().map(|c| c.x as f64).sum::<f64>() / self.len() as f64

@@ -1,10 +1,11 @@
 //! The cube model against a plain reference written from `docs/cubes.md`
 //! K1–K3, on random robots among random obstacles: the same executable
 //! moves; valid robots after every move; every move undone by its inverse;
-//! the y-mirror; and the 2D model inside it (K8).
+//! the y-mirror; and the 2D model inside it (K8); the observation (K4), the
+//! support bit and pre-screening (K12).
 
 use proptest::prelude::*;
-use srmr_cubes::{Action, Cell, Robot, FACES};
+use srmr_cubes::{prescreened, Action, ActionSet, Cell, Robot, FACES, OFFSETS};
 use std::collections::{HashSet, VecDeque};
 
 /// The reference: sets of cells and the rules as the text states them.
@@ -72,6 +73,92 @@ impl Reference {
         rest.insert(t);
         rest.iter().any(|&c| self.solid(c.offset([0, 0, -1])))
     }
+}
+
+impl Reference {
+    /// The offsets a module at `p` sees (K4).
+    fn seen(&self, p: Cell) -> HashSet<[i32; 3]> {
+        OFFSETS[1..]
+            .iter()
+            .copied()
+            .filter(|&o| {
+                let faces: Vec<[i32; 3]> = FACES
+                    .iter()
+                    .copied()
+                    .filter(|f| (0..3).all(|i| f[i] == 0 || f[i] == o[i]))
+                    .collect();
+                self.occ(p.offset(o))
+                    && (faces.len() == 1 || faces.iter().any(|&f| self.occ(p.offset(f))))
+            })
+            .collect()
+    }
+
+    /// The support bit (K12): a module below, not grounded with no module
+    /// below it (one hop), or its column of modules reaching nothing solid.
+    fn unsupported(&self, p: Cell, multi_hop: bool) -> bool {
+        let below = p.offset([0, 0, -1]);
+        if !self.occ(below) {
+            return false;
+        }
+        let under = below.offset([0, 0, -1]);
+        if !multi_hop {
+            return !self.solid(under) && !self.occ(under);
+        }
+        let mut c = below;
+        loop {
+            let next = c.offset([0, 0, -1]);
+            if self.solid(next) {
+                return false;
+            }
+            if !self.occ(next) {
+                return true;
+            }
+            c = next;
+        }
+    }
+}
+
+/// Pre-screening written from K12: the seen offsets are the only modules,
+/// nothing is solid.
+fn reference_prescreened(seen: &HashSet<[i32; 3]>) -> ActionSet {
+    let add = |a: [i32; 3], b: [i32; 3]| [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
+    let faces: Vec<[i32; 3]> = FACES.iter().copied().filter(|f| seen.contains(f)).collect();
+    if let Some(&first) = faces.first() {
+        let mut reached = HashSet::from([first]);
+        let mut queue = VecDeque::from([first]);
+        while let Some(c) = queue.pop_front() {
+            for d in FACES {
+                let n = add(c, d);
+                if seen.contains(&n) && reached.insert(n) {
+                    queue.push_back(n);
+                }
+            }
+        }
+        if faces.iter().any(|f| !reached.contains(f)) {
+            return ActionSet::EMPTY.with(Action::NOP);
+        }
+    }
+    let occ = |o: [i32; 3]| seen.contains(&o);
+    Action::all().fold(ActionSet::EMPTY.with(Action::NOP), |set, a| {
+        let o = a.offset();
+        let ok = if a == Action::NOP {
+            false
+        } else if a.is_face() {
+            !occ(o)
+                && FACES.iter().any(|&e| {
+                    e[0] * o[0] + e[1] * o[1] + e[2] * o[2] == 0 && occ(e) && occ(add(e, o))
+                })
+        } else {
+            let (d, e) = srmr_cubes::EDGES[a.index() - 7];
+            let (d, e) = (FACES[d], FACES[e]);
+            !occ(o) && (occ(e) && !occ(d) || occ(d) && !occ(e))
+        };
+        if ok {
+            set.with(a)
+        } else {
+            set
+        }
+    })
 }
 
 /// A robot grown from (0, 0, 0) by `steps` (module, face) choices, among
@@ -187,6 +274,58 @@ proptest! {
             let moved2 = two.try_move(m, a).map(|c| Cell::new(c.x, 0, c.y));
             let moved3 = three.try_move(m, lift(a));
             prop_assert_eq!(moved2, moved3);
+        }
+    }
+
+    #[test]
+    fn observations_support_and_prescreening_are_the_references(
+        steps in growth(),
+        obstacles in scattered(),
+    ) {
+        let r = robot(&steps, &obstacles);
+        let reference = reference(&r);
+        for m in 0..r.len() {
+            let p = r.cell(m);
+            let o = r.observe(m);
+            let seen: HashSet<[i32; 3]> =
+                (0..18).filter(|k| o >> k & 1 != 0).map(|k| OFFSETS[k + 1]).collect();
+            prop_assert_eq!(&seen, &reference.seen(p), "module {} at {}", m, p);
+            prop_assert_eq!(prescreened(o), reference_prescreened(&seen), "module {} at {}", m, p);
+            for multi in [false, true] {
+                prop_assert_eq!(r.unsupported(m, multi), reference.unsupported(p, multi));
+            }
+        }
+    }
+
+    #[test]
+    fn plane_prescreening_is_the_2d_rules_below_three_face_neighbours(
+        steps in prop::collection::vec((0..64usize, 0..4usize), 1..20),
+    ) {
+        let mut flat = vec![srmr_lattice::Cell::new(0, 0)];
+        for &(m, f) in &steps {
+            let (dx, dy) = [(1, 0), (-1, 0), (0, 1), (0, -1)][f];
+            let c = flat[m % flat.len()].offset((dx, dy));
+            if c.y >= 0 && !flat.contains(&c) {
+                flat.push(c);
+            }
+        }
+        let two = srmr_lattice::Robot::new(flat.clone()).unwrap();
+        let three = Robot::new(flat.iter().map(|c| Cell::new(c.x, 0, c.y)).collect()).unwrap();
+        for m in 0..two.len() {
+            let o2 = two.observe(m);
+            // SPEC §5 rule 1 (three or more face neighbours: NOP) is the
+            // paper's, not the move rules': K12 derives the others only.
+            if (o2.bits() & 0b0101_0101).count_ones() >= 3 {
+                continue;
+            }
+            let lift = |a: srmr_lattice::Action| {
+                let (dx, dy) = a.offset();
+                Action::of_offset([dx, 0, dy]).unwrap_or(Action::NOP)
+            };
+            let mut want: Vec<Action> = o2.prescreened().iter().map(lift).collect();
+            want.sort();
+            let got: Vec<Action> = prescreened(three.observe(m)).iter().filter(|a| a.offset()[1] == 0).collect();
+            prop_assert_eq!(got, want, "module {} at {:?}", m, two.cell(m));
         }
     }
 }

@@ -268,7 +268,7 @@ pub fn run_job(job: &Job) -> TrialRecord {
             for t in &job.tests {
                 let runs = srmr_learn::test_cube_runs(
                     Some(&trained.policies),
-                    config.modules,
+                    &config.cube_start(),
                     &protocol(t),
                     test_seed(t),
                 );
@@ -282,7 +282,12 @@ pub fn run_job(job: &Job) -> TrialRecord {
             ..
         } => {
             for t in &job.tests {
-                let runs = srmr_learn::test_cube_runs(None, *modules, &protocol(t), test_seed(t));
+                let runs = srmr_learn::test_cube_runs(
+                    None,
+                    &srmr_cubes::Robot::block(*modules).expect("a checked size"),
+                    &protocol(t),
+                    test_seed(t),
+                );
                 tests.insert(t.key(), runs);
             }
             (Vec::new(), None)

@@ -45,6 +45,23 @@ impl Shape {
         else {
             return Err(error(1, "no modules: the file has no `#`".into()));
         };
+        // A 3D file (docs/cubes.md K11) has layer headers `z = K`, the first first.
+        let is_header = |l: &str| {
+            l.trim()
+                .strip_prefix('z')
+                .is_some_and(|r| r.trim_start().starts_with('='))
+        };
+        if let Some((i, _)) = lines().enumerate().find(|(_, l)| is_header(l)) {
+            let first = lines().position(|l| !l.trim().is_empty()) == Some(i);
+            return Err(error(
+                i + 1,
+                if first {
+                    "a layer header `z = ...`: this is a 3D shape file (docs/cubes.md K11), and a 2D robot is needed here (a 3D robot runs with a 3D policy, or `srmr train --world` makes a 3D trial)".into()
+                } else {
+                    "a layer header `z = ...` after rows of cells: a 3D shape file (docs/cubes.md K11) starts with its first layer's header".into()
+                },
+            ));
+        }
         // Cells with the line each came from, bottom row first, West to East.
         let mut found: Vec<(Cell, usize)> = Vec::new();
         let mut obstacles: Vec<Cell> = Vec::new();

@@ -31,7 +31,13 @@ fn main() {
     let trained = train_cubes(&config, seed);
     let secs = started.elapsed().as_secs_f64();
     let last: f64 = trained.curve.iter().rev().take(500).sum::<f64>() / 500f64.min(episodes as f64);
-    let tests = test_cubes(&trained.policies, modules, 50, 100, 1);
+    let tests = test_cubes(
+        &trained.policies,
+        &Robot::block(modules).unwrap(),
+        50,
+        100,
+        1,
+    );
     let random: Vec<f64> = (0..100)
         .map(|k| {
             let mut r = Robot::block(modules).unwrap();

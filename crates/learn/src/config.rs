@@ -173,6 +173,10 @@ pub struct LearnConfig {
     /// actions mirrored (`docs/cubes.md` K10). Default: false.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub mirror: bool,
+    /// 3D: the start robot among obstacles (`docs/cubes.md` K11). Default:
+    /// none, the start block of `modules` on flat ground.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cubes: Option<crate::cubes::CubeWorld>,
 }
 
 fn is_two(d: &u8) -> bool {
@@ -205,6 +209,7 @@ impl Default for LearnConfig {
             task: TaskSpec::default(),
             dimensions: 2,
             mirror: false,
+            cubes: None,
         }
     }
 }
@@ -341,6 +346,9 @@ impl LearnConfig {
                     "the y-mirror is a 3D option (dimensions = 3)",
                 ))
             }
+            2 if self.cubes.is_some() => {
+                return Err(bad("cubes", "a world of cubes is for dimensions = 3"))
+            }
             2 => {}
             3 => crate::cubes::check_cubes(self).map_err(|e| bad("dimensions", e))?,
             d => return Err(bad("dimensions", format!("must be 2 or 3, not {d}"))),
@@ -415,6 +423,13 @@ impl LearnConfig {
             Incremental::ByModule if self.modules < 2 => {
                 Err(bad("modules", "IGAPS by module needs at least 2 modules"))
             }
+            Incremental::BySide if self.side().is_none() && self.dimensions == 3 => Err(bad(
+                "modules",
+                format!(
+                    "3D IGAPS by side needs a cube number of modules >= 8 (k × k × k), not {}",
+                    self.modules
+                ),
+            )),
             Incremental::BySide if self.side().is_none() => Err(bad(
                 "modules",
                 format!(
@@ -489,10 +504,21 @@ impl LearnConfig {
         Ok(())
     }
 
-    /// The side `k` when `modules = k * k`, `k >= 2`.
+    /// The side `k` when `modules = k * k` (in 3D `k * k * k`), `k >= 2`.
     pub fn side(&self) -> Option<usize> {
+        if self.dimensions == 3 {
+            let k = (2..).find(|k: &usize| k.pow(3) >= self.modules)?;
+            return (k.pow(3) == self.modules).then_some(k);
+        }
         let k = self.modules.isqrt();
         (k >= 2 && k * k == self.modules).then_some(k)
+    }
+
+    /// 3D: the start robot (`cubes`, or the start block of `modules`)
+    /// among the terrain extruded across `y` (`docs/cubes.md` K11).
+    /// Checked by [`LearnConfig::resolve`].
+    pub fn cube_start(&self) -> srmr_cubes::Robot {
+        crate::cubes::start_robot(self).expect("a resolved config")
     }
 
     pub fn alpha(&self) -> Schedule {
@@ -536,7 +562,9 @@ impl LearnConfig {
         match self.incremental {
             Incremental::None => Vec::new(),
             Incremental::ByModule => (2..self.modules).collect(),
-            Incremental::BySide => (2..self.side().unwrap_or(2)).map(|s| s * s).collect(),
+            Incremental::BySide => (2..self.side().unwrap_or(2))
+                .map(|s| s.pow(self.dimensions as u32))
+                .collect(),
         }
     }
 }

@@ -5,6 +5,10 @@ use srmr_cubes::{Episode, Robot, Uniform};
 use srmr_lattice::stream;
 use srmr_learn::{check_cubes, test_cubes, train_cubes, LearnConfig, Mode};
 
+fn block8() -> Robot {
+    Robot::block(8).unwrap()
+}
+
 fn mean(v: &[f64]) -> f64 {
     v.iter().sum::<f64>() / v.len() as f64
 }
@@ -19,7 +23,7 @@ fn gaps_learns_to_roll_eight_cubes_east() {
     .resolve()
     .unwrap();
     let trained = train_cubes(&config, 0);
-    let learned = mean(&test_cubes(&trained.policies, 8, 50, 50, 1));
+    let learned = mean(&test_cubes(&trained.policies, &block8(), 50, 50, 1));
     let random = mean(
         &(0..50)
             .map(|k| {
@@ -51,10 +55,10 @@ fn the_same_seed_learns_the_same_and_distributed_has_a_policy_per_module() {
     assert_eq!(a.policies.len(), 8);
     assert_ne!(train_cubes(&config, 6).curve, a.curve);
     let bad = LearnConfig {
-        prescreen: true,
+        observation: srmr_learn::ObservationKind::Extended,
         ..config
     };
-    assert!(check_cubes(&bad).unwrap_err().contains("prescreen"));
+    assert!(check_cubes(&bad).unwrap_err().contains("observation"));
 }
 
 #[test]
@@ -81,7 +85,7 @@ fn the_y_mirror_shares_rows_and_learns_faster_here() {
         train_cubes(&config(false), 0),
         train_cubes(&config(true), 0),
     );
-    let score = |t: &srmr_learn::CubeTrained| mean(&test_cubes(&t.policies, 8, 50, 50, 1));
+    let score = |t: &srmr_learn::CubeTrained| mean(&test_cubes(&t.policies, &block8(), 50, 50, 1));
     assert!(
         score(&mirrored) > score(&plain),
         "{} vs {}",
@@ -145,11 +149,11 @@ fn cube_test_runs_measure_reward_stuck_and_frozen_as_in_2d() {
         runs: 12,
         ..TestProtocol::default()
     };
-    let random = test_cube_runs(None, 8, &protocol, 3);
+    let random = test_cube_runs(None, &block8(), &protocol, 3);
     assert_eq!(random.len(), 12);
     assert_eq!(
         random,
-        test_cube_runs(None, 8, &protocol, 3),
+        test_cube_runs(None, &block8(), &protocol, 3),
         "same seed, same runs"
     );
     // The random controller wanders: rarely far, and never frozen greedily
@@ -166,7 +170,12 @@ fn cube_test_runs_measure_reward_stuck_and_frozen_as_in_2d() {
     }
     .resolve()
     .unwrap();
-    let learned = test_cube_runs(Some(&train_cubes(&config, 0).policies), 8, &protocol, 3);
+    let learned = test_cube_runs(
+        Some(&train_cubes(&config, 0).policies),
+        &block8(),
+        &protocol,
+        3,
+    );
     let reward =
         |runs: &[srmr_learn::TestRun]| mean(&runs.iter().map(|r| r.reward).collect::<Vec<_>>());
     assert!(

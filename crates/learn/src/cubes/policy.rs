@@ -1,0 +1,390 @@
+//! 3D Boltzmann policies over the observations met (`docs/cubes.md` K10,
+//! K12): tabular rows, or LLGAPS's weights over feature masks with the
+//! rows caching their scores; the allowed actions of an observation
+//! (pre-screening, the support bit); the y-mirror.
+
+use super::masks::cube_masks;
+use crate::config::{Init, LearnConfig, Learner, SupportKind};
+use crate::features::Mask;
+use crate::softmax::exp;
+use rand::{Rng, RngExt};
+use rustc_hash::FxHashMap;
+use srmr_cubes::{prescreened, Action, ActionSet, Turn};
+
+pub(crate) const A: usize = Action::COUNT;
+/// The support bit, after the 18 cell bits.
+pub const SUPPORT_BIT: u32 = 1 << 18;
+const CELLS: u32 = SUPPORT_BIT - 1;
+const ALL: u32 = (1 << A) - 1;
+
+/// What a 3D policy observes and which actions it allows: the 18 cell
+/// bits, the support bit when communicated, pre-screening.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CubeSpace {
+    pub prescreen: bool,
+    pub support: SupportKind,
+}
+
+impl CubeSpace {
+    pub fn of(config: &LearnConfig) -> CubeSpace {
+        CubeSpace {
+            prescreen: config.prescreen,
+            support: config.support,
+        }
+    }
+
+    /// The turn's module's observation: the 18 bits, and bit 18 its
+    /// support bit.
+    #[inline]
+    pub fn observe(&self, turn: &Turn<'_>) -> u32 {
+        let o = turn.observation();
+        let unsupported = match self.support {
+            SupportKind::None => return o,
+            SupportKind::OneHop => turn.robot().unsupported(turn.module, false),
+            SupportKind::MultiHop => turn.robot().unsupported(turn.module, true),
+        };
+        o | (unsupported as u32) << 18
+    }
+
+    /// The actions `o` allows: NOP alone when the support bit is set; the
+    /// pre-screened set when pre-screening; else all 19.
+    pub fn allowed(&self, o: u32) -> ActionSet {
+        if o & SUPPORT_BIT != 0 {
+            ActionSet::EMPTY.with(Action::NOP)
+        } else if self.prescreen {
+            prescreened(o & CELLS)
+        } else {
+            ActionSet(ALL)
+        }
+    }
+}
+
+/// One observation's parameters (tabular) or scores (LLGAPS: the sum of
+/// the weights of the masks it matches), probabilities and counts.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Row {
+    pub(crate) obs: u32,
+    pub(crate) theta: [f64; A],
+    p: [f64; A],
+    /// Running sums of `p` over the first 18 actions: a uniform number's
+    /// action is how many of them it is at or above.
+    cum: [f64; A - 1],
+    /// `p` and `cum` (and an LLGAPS row's scores) are up to date.
+    fresh: bool,
+    counts: [u32; A],
+    met: bool,
+    allowed: u32,
+}
+
+/// LLGAPS's parameters: per mask, a weight per action.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Features {
+    pub masks: Vec<Mask>,
+    pub weights: Vec<[f64; A]>,
+}
+
+impl Features {
+    fn scores(&self, o: u32) -> [f64; A] {
+        let mut s = [0.0; A];
+        for (mask, w) in self.masks.iter().zip(&self.weights) {
+            if mask.matches(o as usize) {
+                for a in 0..A {
+                    s[a] += w[a];
+                }
+            }
+        }
+        s
+    }
+}
+
+/// A Boltzmann policy over 3D observations, stored sparsely: tabular, an
+/// observation never met has all parameters zero (uniform probabilities
+/// over its allowed actions).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CubePolicy {
+    pub beta: f64,
+    /// An observation and its y-mirror image share the row of the smaller,
+    /// actions mirrored for the image.
+    pub mirror: bool,
+    pub space: CubeSpace,
+    /// LLGAPS's weights; none for a tabular policy.
+    pub features: Option<Features>,
+    pub(crate) index: FxHashMap<u32, usize>,
+    pub(crate) rows: Vec<Row>,
+    /// Rows met this episode.
+    pub(crate) visited: Vec<usize>,
+}
+
+impl CubePolicy {
+    /// A tabular policy allowing every action.
+    pub fn new(beta: f64) -> CubePolicy {
+        CubePolicy {
+            beta,
+            ..CubePolicy::default()
+        }
+    }
+
+    /// The initial policy of a 3D config: LLGAPS's weights drawn from
+    /// `rng` (`init_scale` uniform), mask by mask; a tabular policy draws
+    /// its rows' noise as they are first met.
+    pub fn initial<R: Rng + ?Sized>(config: &LearnConfig, beta: f64, rng: &mut R) -> CubePolicy {
+        let features = (config.learner == Learner::Llgaps).then(|| {
+            let masks = cube_masks();
+            let scale = init_noise(config);
+            let weights = masks
+                .iter()
+                .map(|_| std::array::from_fn(|_| noise(scale, rng)))
+                .collect();
+            Features { masks, weights }
+        });
+        CubePolicy {
+            beta,
+            mirror: config.mirror,
+            space: CubeSpace::of(config),
+            features,
+            ..CubePolicy::default()
+        }
+    }
+
+    /// Observations with a row.
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// The row an observation reads and whether its actions are mirrored:
+    /// a mirrored policy's image observations read their canonical row.
+    #[inline]
+    pub(crate) fn canonical(&self, o: u32) -> (u32, bool) {
+        if self.mirror {
+            let m = mirror_observation(o);
+            if m < o {
+                return (m, true);
+            }
+        }
+        (o, false)
+    }
+
+    /// `theta(o, .)`, the scores `pi(. | o)` is the softmax of (zeros for a
+    /// tabular observation never met; mirrored as the policy is).
+    pub fn theta(&self, o: u32) -> [f64; A] {
+        let (c, mirrored) = self.canonical(o);
+        let t = match &self.features {
+            Some(f) => f.scores(c),
+            None => self.index.get(&c).map_or([0.0; A], |&i| self.rows[i].theta),
+        };
+        if mirrored {
+            std::array::from_fn(|a| t[Action::from_index(a).expect("one of 19").mirrored().index()])
+        } else {
+            t
+        }
+    }
+
+    /// `pi(. | o)` at the policy's beta over the actions `o` allows.
+    pub fn probabilities(&self, o: u32) -> [f64; A] {
+        boltzmann(&self.theta(o), self.beta, self.space.allowed(o).0).0
+    }
+
+    /// The most probable allowed action of `o` (the first of them).
+    pub fn greedy(&self, o: u32) -> Action {
+        let theta = self.theta(o);
+        let allowed = self.space.allowed(o);
+        let best = allowed
+            .iter()
+            .map(Action::index)
+            .fold(None, |b: Option<usize>, a| match b {
+                Some(b) if theta[b] >= theta[a] => Some(b),
+                _ => Some(a),
+            })
+            .unwrap_or(0);
+        Action::from_index(best).expect("one of 19")
+    }
+
+    /// The row of (canonical) `o`, made when first met: a tabular row with
+    /// `init` noise from `rng`.
+    pub(crate) fn row<R: Rng + ?Sized>(&mut self, o: u32, init: f64, rng: &mut R) -> usize {
+        if let Some(&i) = self.index.get(&o) {
+            return i;
+        }
+        let theta = if self.features.is_none() && init > 0.0 {
+            std::array::from_fn(|_| rng.random_range(-init..=init))
+        } else {
+            [0.0; A]
+        };
+        self.rows.push(Row {
+            obs: o,
+            theta,
+            p: [0.0; A],
+            cum: [0.0; A - 1],
+            fresh: false,
+            counts: [0; A],
+            met: false,
+            allowed: self.space.allowed(o).0,
+        });
+        self.index.insert(o, self.rows.len() - 1);
+        self.rows.len() - 1
+    }
+
+    /// Draws (canonical) `o`'s action and, when `learning`, counts it.
+    #[inline]
+    pub(crate) fn act<R: Rng + ?Sized>(
+        &mut self,
+        o: u32,
+        init: f64,
+        learning: bool,
+        rng: &mut R,
+    ) -> Action {
+        let i = self.row(o, init, rng);
+        let beta = self.beta;
+        let row = &mut self.rows[i];
+        if !row.fresh {
+            if let Some(f) = &self.features {
+                row.theta = f.scores(o);
+            }
+            (row.p, row.cum) = boltzmann(&row.theta, beta, row.allowed);
+            row.fresh = true;
+        }
+        let u: f64 = rng.random();
+        let a = row.cum.iter().map(|&c| (u >= c) as usize).sum::<usize>();
+        if learning {
+            row.counts[a] += 1;
+            if !row.met {
+                row.met = true;
+                self.visited.push(i);
+            }
+        }
+        Action::from_index(a).expect("one of 19")
+    }
+
+    /// Probabilities to be computed again (a new beta).
+    pub(crate) fn set_beta(&mut self, beta: f64) {
+        if self.beta != beta {
+            self.beta = beta;
+            self.rows.iter_mut().for_each(|r| r.fresh = false);
+        }
+    }
+
+    /// The GAPS update over the observations met this episode, whose
+    /// counts then start again. Tabular: `theta(o, a) += alpha R (C(o, a) -
+    /// pi(a | o) N(o))`; LLGAPS: `w(m, a) += alpha R beta sum_o mask_m(o)
+    /// (C(o, a) - pi(a | o) N(o))`, and every row's scores change.
+    pub(crate) fn update(&mut self, alpha: f64, reward: f64) {
+        let beta = self.beta;
+        let mut changed = false;
+        for &i in &self.visited {
+            let row = &mut self.rows[i];
+            let n = row.counts.iter().sum::<u32>() as f64;
+            if reward != 0.0 {
+                let d: [f64; A] = std::array::from_fn(|a| row.counts[a] as f64 - row.p[a] * n);
+                match &mut self.features {
+                    None => {
+                        for (t, d) in row.theta.iter_mut().zip(d) {
+                            *t += alpha * reward * d;
+                        }
+                        row.fresh = false;
+                    }
+                    Some(f) => {
+                        for (mask, w) in f.masks.iter().zip(&mut f.weights) {
+                            if mask.matches(row.obs as usize) {
+                                for (w, d) in w.iter_mut().zip(d) {
+                                    *w += alpha * reward * beta * d;
+                                }
+                            }
+                        }
+                        changed = true;
+                    }
+                }
+            }
+            row.counts = [0; A];
+            row.met = false;
+        }
+        self.visited.clear();
+        if changed {
+            self.rows.iter_mut().for_each(|r| r.fresh = false);
+        }
+    }
+
+    /// The tabular rows `(observation, parameters)` in the order met.
+    pub fn rows(&self) -> impl Iterator<Item = (u32, &[f64; A])> {
+        self.rows.iter().map(|r| (r.obs, &r.theta))
+    }
+
+    /// A tabular row's parameters, as read from a file.
+    pub(crate) fn set_row(&mut self, o: u32, theta: &[f64]) {
+        let i = self.row(o, 0.0, &mut srmr_lattice::stream(0, 0));
+        self.rows[i].theta.copy_from_slice(theta);
+    }
+}
+
+/// The initial parameters' noise: uniform in `[-init_scale, init_scale]`,
+/// or none.
+pub(crate) fn init_noise(config: &LearnConfig) -> f64 {
+    if config.init == Init::Uniform {
+        config.init_scale
+    } else {
+        0.0
+    }
+}
+
+fn noise<R: Rng + ?Sized>(scale: f64, rng: &mut R) -> f64 {
+    if scale > 0.0 {
+        rng.random_range(-scale..=scale)
+    } else {
+        0.0
+    }
+}
+
+/// Probabilities over the `allowed` actions (a bit per action; zero for
+/// the others) and the running sums a uniform number is compared with.
+/// Every action allowed, this is the plain softmax.
+pub(crate) fn boltzmann(theta: &[f64; A], beta: f64, allowed: u32) -> ([f64; A], [f64; A - 1]) {
+    let on = |a: usize| allowed >> a & 1 != 0;
+    let max = (0..A)
+        .filter(|&a| on(a))
+        .fold(f64::NEG_INFINITY, |m, a| m.max(theta[a]));
+    let e: [f64; A] = std::array::from_fn(|a| {
+        if on(a) {
+            exp(beta * (theta[a] - max))
+        } else {
+            0.0
+        }
+    });
+    let total: f64 = e.iter().sum();
+    let p = e.map(|v| v / total);
+    let mut running = 0.0;
+    let mut cum = [0.0; A - 1];
+    for (a, c) in cum.iter_mut().enumerate() {
+        running += e[a];
+        *c = running / total;
+    }
+    (p, cum)
+}
+
+/// Bit `k` of an observation goes to bit `MIRROR_BITS[k]` in its y-mirror
+/// image (N and S swap, and the edges with them).
+const MIRROR_BITS: [u32; 18] = {
+    let mut table = [0u32; 18];
+    let mut k = 0;
+    while k < 18 {
+        let o = srmr_cubes::OFFSETS[k + 1];
+        let mut j = 1;
+        while j < 19 {
+            let t = srmr_cubes::OFFSETS[j];
+            if t[0] == o[0] && t[1] == -o[1] && t[2] == o[2] {
+                table[k] = (j - 1) as u32;
+            }
+            j += 1;
+        }
+        k += 1;
+    }
+    table
+};
+
+/// The y-mirror image of an observation: its 18 cell bits mirrored, the
+/// support bit kept.
+pub fn mirror_observation(o: u32) -> u32 {
+    (0..18).fold(o & !CELLS, |m, k| m | (o >> k & 1) << MIRROR_BITS[k])
+}

@@ -1,0 +1,111 @@
+//! 3D learning trials (`docs/cubes.md` K10, K12): GAPS and LLGAPS,
+//! centralized or distributed, IGAPS stages; Q-learning and Sarsa are in
+//! `td`.
+
+use super::policy::{init_noise, CubePolicy};
+use super::td::train_td;
+use crate::config::{LearnConfig, Learner, Mode};
+use rand::Rng;
+use srmr_cubes::{Action, Controller, Episode, Robot, Turn};
+
+/// The controller of an episode: module `i` acts by policy `i` (or the one
+/// policy), counting when learning; a mirrored policy acts by the smaller of
+/// the observation and its image, the action mirrored back for the image.
+pub(crate) struct Actor<'a> {
+    pub(crate) policies: &'a mut [CubePolicy],
+    pub(crate) init: f64,
+    pub(crate) learning: bool,
+}
+
+impl Controller for Actor<'_> {
+    #[inline]
+    fn choose<R: Rng + ?Sized>(&mut self, turn: &Turn<'_>, rng: &mut R) -> Action {
+        let k = if self.policies.len() == 1 {
+            0
+        } else {
+            turn.module
+        };
+        let policy = &mut self.policies[k];
+        let (o, mirrored) = policy.canonical(policy.space.observe(turn));
+        let a = policy.act(o, self.init, self.learning, rng);
+        if mirrored {
+            a.mirrored()
+        } else {
+            a
+        }
+    }
+}
+
+/// What a 3D trial learned: its policies and the reward of every episode
+/// (IGAPS stages included).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CubeTrained {
+    pub policies: Vec<CubePolicy>,
+    pub curve: Vec<f64>,
+}
+
+/// A 3D learning trial (`config` checked by `check_cubes`) on the config's
+/// start robot (`LearnConfig::cube_start`), from `stream(seed, 0)`.
+pub fn train_cubes(config: &LearnConfig, seed: u64) -> CubeTrained {
+    if matches!(config.learner, Learner::QLearning | Learner::Sarsa) {
+        return train_td(config, seed);
+    }
+    let mut rng = srmr_lattice::stream(seed, 0);
+    let (alpha, beta) = (config.alpha(), config.beta());
+    let n = if config.mode == Mode::Distributed {
+        config.modules
+    } else {
+        1
+    };
+    let mut policies: Vec<CubePolicy> = (0..n)
+        .map(|_| CubePolicy::initial(config, beta.at(0), &mut rng))
+        .collect();
+    let init = init_noise(config);
+    let episode = Episode {
+        steps: config.steps,
+        order: config.order,
+    };
+    // IGAPS: start blocks of the stage sizes, then the target.
+    let stages = config
+        .stage_sizes()
+        .into_iter()
+        .map(|size| {
+            (
+                Robot::block(size).expect("a stage below the checked target"),
+                config.stage_episodes,
+            )
+        })
+        .chain([(config.cube_start(), config.episodes)]);
+    let mut curve = Vec::with_capacity(config.total_episodes() as usize);
+    let mut e = 0;
+    for (start, episodes) in stages {
+        for _ in 0..episodes {
+            policies.iter_mut().for_each(|p| p.set_beta(beta.at(e)));
+            let mut robot = start.clone();
+            if n > 1 {
+                robot.shuffle_modules(&mut rng);
+            }
+            let result = {
+                let mut actor = Actor {
+                    policies: &mut policies,
+                    init,
+                    learning: true,
+                };
+                episode.run(&mut robot, &mut actor, &mut rng, &mut ())
+            };
+            let a = alpha.at(e);
+            if n == 1 {
+                policies[0].update(a, result.reward());
+            } else {
+                for (p, &d) in policies.iter_mut().zip(&result.displacement) {
+                    p.update(a, d as f64);
+                }
+            }
+            curve.push(result.reward());
+            e += 1;
+        }
+    }
+    let final_beta = beta.at(config.total_episodes());
+    policies.iter_mut().for_each(|p| p.set_beta(final_beta));
+    CubeTrained { policies, curve }
+}
