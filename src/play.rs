@@ -173,22 +173,16 @@ fn refuse_outgrown(robot: &Robot) -> Result<()> {
 }
 
 /// `srmr play --policy CUBES.json [--svg FILE] [--gif FILE]`: one run of a
-/// 3D policy on its start block, drawn as an isometric film strip (six
-/// frames, or --frames) and animated (every step).
+/// 3D policy from its start robot (`crate::cubes::start`), drawn among its
+/// obstacles as an isometric film strip (six frames, or --frames) and
+/// animated (every step).
 fn play_cubes(
     args: &PlayArgs,
     file: &srmr_learn::CubePolicyFile,
     out: &mut dyn Write,
 ) -> Result<()> {
     let r = &args.run;
-    if r.shape.is_some()
-        || r.world.world.is_some()
-        || r.world.task.is_some()
-        || r.order.is_some()
-        || r.modules.is_some()
-    {
-        bail!("a 3D policy plays on its own start block, flat, rolling East, shuffled: --modules, --shape, --world, --task and --order are for 2D");
-    }
+    let mut robot = crate::cubes::start(r, file)?;
     if args.show || args.trace.is_some() {
         bail!("3D runs are drawn with --svg and --gif only so far (no --show or --trace)");
     }
@@ -209,7 +203,7 @@ fn play_cubes(
     // The GIF shows every step; the strip alone needs only its own.
     let keep = args.gif.is_none().then(|| strip.clone());
     let kept = keep.as_ref().map_or(steps + 1, Vec::len);
-    let modules = file.config.modules;
+    let modules = robot.len();
     if kept.saturating_mul(modules) > MAX_FRAME_CELLS {
         bail!(
             "drawing {kept} steps of {modules} cubes keeps {} cube positions; srmr's limit is {MAX_FRAME_CELLS} (give fewer --steps, or --svg with --frames)",
@@ -230,11 +224,11 @@ fn play_cubes(
         keep,
         frames: Vec::new(),
     };
-    let mut robot = srmr_cubes::Robot::block(modules)?;
     let episode = srmr_cubes::Episode {
         steps,
         ..srmr_cubes::Episode::default()
     };
+    let obstacles: Vec<[i32; 3]> = robot.obstacles().iter().map(|c| [c.x, c.y, c.z]).collect();
     let result = srmr_learn::run_cubes(
         &file.policies(),
         &mut robot,
@@ -260,12 +254,12 @@ fn play_cubes(
             .cloned()
             .collect();
         let mut svg = outputs.remove(0);
-        svg.write(cube_strip_svg(&chosen, &[], &style)?.as_bytes())?;
+        svg.write(cube_strip_svg(&chosen, &obstacles, &style)?.as_bytes())?;
         finished.push(svg);
     }
     if args.gif.is_some() {
         let gif = outputs.remove(0);
-        cube_animation_gif(&frames.frames, &[], &style, 150, gif.temp_path())?;
+        cube_animation_gif(&frames.frames, &obstacles, &style, 150, gif.temp_path())?;
         finished.push(gif);
     }
     commit_all(finished)?;

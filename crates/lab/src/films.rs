@@ -90,6 +90,14 @@ pub(crate) fn cube_films_view(
             continue;
         }
         let key = e.tests[0].for_subject(subject).key();
+        // A 3D world's obstacles, from the start robot the trials ran from.
+        let obstacles: Vec<[i32; 3]> = match subject {
+            Subject::Learn(c) if srmr_learn::check_cubes(c).is_ok() => {
+                let start = c.cube_start();
+                start.obstacles().iter().map(|c| [c.x, c.y, c.z]).collect()
+            }
+            _ => Vec::new(),
+        };
         let films = || {
             l.records.iter().flat_map(|r| {
                 let films = r.films.get(&key).map_or(&[][..], |f| &f[..]);
@@ -120,8 +128,9 @@ pub(crate) fn cube_films_view(
                 .collect();
             let style = Style::default();
             let stem = format!("{}-{}-{what}", e.id, slug(&label(l.condition)));
-            let Some(name) = figure(dir, &stem, cube_strip_svg(&frames, &[], &style), |p| {
-                cube_strip_png(&frames, &[], &style, p)
+            let svg = cube_strip_svg(&frames, &obstacles, &style);
+            let Some(name) = figure(dir, &stem, svg, |p| {
+                cube_strip_png(&frames, &obstacles, &style, p)
             })?
             else {
                 continue;

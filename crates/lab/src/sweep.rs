@@ -284,9 +284,9 @@ pub fn run_job(job: &Job) -> TrialRecord {
         Subject::Learn(config) if config.dimensions == 3 => {
             let trained = srmr_learn::train_cubes(config, seed);
             for t in &job.tests {
-                let (p, modules) = (Some(&trained.policies[..]), config.modules);
-                let runs = test_cube_runs(p, modules, &protocol(t), test_seed(t));
-                let drawn = cube_films(p, modules, &protocol(t), test_seed(t), &runs);
+                let (p, start) = (Some(&trained.policies[..]), config.cube_start());
+                let runs = test_cube_runs(p, &start, &protocol(t), test_seed(t));
+                let drawn = cube_films(p, &start, &protocol(t), test_seed(t), &runs);
                 films.insert(t.key(), drawn);
                 tests.insert(t.key(), runs);
             }
@@ -298,8 +298,9 @@ pub fn run_job(job: &Job) -> TrialRecord {
             ..
         } => {
             for t in &job.tests {
-                let runs = test_cube_runs(None, *modules, &protocol(t), test_seed(t));
-                let drawn = cube_films(None, *modules, &protocol(t), test_seed(t), &runs);
+                let start = srmr_cubes::Robot::block(*modules).expect("a checked size");
+                let runs = test_cube_runs(None, &start, &protocol(t), test_seed(t));
+                let drawn = cube_films(None, &start, &protocol(t), test_seed(t), &runs);
                 films.insert(t.key(), drawn);
                 tests.insert(t.key(), runs);
             }

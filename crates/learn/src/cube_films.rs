@@ -27,11 +27,11 @@ pub struct CubeFilmFrame {
 
 /// Films of the first stuck run of `runs` (if one was stuck) and of the
 /// best run that was not (if any), in that order: `runs` are the test
-/// runs `test_cube_runs(policies, modules, protocol, seed)` gave, replayed
+/// runs `test_cube_runs(policies, start, protocol, seed)` gave, replayed
 /// for their `T` steps with every `T/5`-th step kept (the 2D films' six).
 pub fn cube_films(
     policies: Option<&[CubePolicy]>,
-    modules: usize,
+    start: &Robot,
     protocol: &TestProtocol,
     seed: u64,
     runs: &[TestRun],
@@ -57,7 +57,7 @@ pub fn cube_films(
                 last: protocol.steps,
                 frames: Vec::new(),
             };
-            replay_cube_test_run(policies, modules, protocol, seed, k as u64, &mut keep);
+            replay_cube_test_run(policies, start, protocol, seed, k as u64, &mut keep);
             CubeFilm {
                 run: k as u64,
                 stuck: runs[k].stuck,
@@ -111,8 +111,9 @@ mod tests {
             order: TurnOrder::Shuffled,
         };
         // The random controller on 8 cubes gets stuck now and then.
-        let runs = test_cube_runs(None, 8, &protocol, 7);
-        let films = cube_films(None, 8, &protocol, 7, &runs);
+        let start = Robot::block(8).unwrap();
+        let runs = test_cube_runs(None, &start, &protocol, 7);
+        let films = cube_films(None, &start, &protocol, 7, &runs);
         assert!(!films.is_empty() && films.len() <= 2);
         for film in &films {
             let run = &runs[film.run as usize];
@@ -128,7 +129,7 @@ mod tests {
         );
         assert_eq!(
             films,
-            cube_films(None, 8, &protocol, 7, &runs),
+            cube_films(None, &start, &protocol, 7, &runs),
             "deterministic"
         );
     }
