@@ -1,18 +1,26 @@
 //! Where a 3D policy runs (`srmr eval` and `srmr play` with a 3D policy
 //! file): its own start robot, the block of `--modules`, a 3D shape file
 //! given by `--world` or `--shape`, or a 2D terrain generator extruded
-//! across `y` (`--world step:height=1`); rolling East, shuffled.
+//! across `y` (`--world step:height=1`); under the policy's task or
+//! `--task` (`docs/cubes.md` K13); turns shuffled.
 
 use crate::cli::RunArgs;
 use anyhow::{bail, Result};
 use srmr_cubes::Robot;
+use srmr_lattice::Task;
 use srmr_learn::{CubePolicyFile, Mode};
 
-/// The start robot of a 3D policy's runs, checked against the options.
-pub fn start(r: &RunArgs, file: &CubePolicyFile) -> Result<Robot> {
-    if r.world.task.is_some() || r.order.is_some() {
-        bail!("a 3D policy runs rolling East, shuffled: --task and --order are for 2D");
+/// The start robot of a 3D policy's runs and their task (`--task`, or
+/// the policy's), checked against the options.
+pub fn start(r: &RunArgs, file: &CubePolicyFile) -> Result<(Robot, Task)> {
+    if r.order.is_some() {
+        bail!("a 3D policy runs with shuffled turns: --order is for 2D");
     }
+    let task = match &r.world.task {
+        Some(spec) => srmr_learn::cube_task(&crate::world::task(spec)?)
+            .map_err(|e| anyhow::anyhow!("--task {spec}: {e}"))?,
+        None => srmr_learn::cube_task(&file.config.task).expect("a checked policy file"),
+    };
     let spec = match (&r.shape, &r.world.world) {
         (Some(_), Some(_)) => bail!("give a 3D world by --world or --shape, not both"),
         (Some(path), None) => Some(path.display().to_string()),
@@ -47,5 +55,5 @@ pub fn start(r: &RunArgs, file: &CubePolicyFile) -> Result<Robot> {
             robot.len()
         );
     }
-    Ok(robot)
+    Ok((robot, task))
 }

@@ -137,7 +137,7 @@ fn eval_cubes(
     out: &mut dyn Write,
 ) -> Result<()> {
     let r = &args.run;
-    let start = crate::cubes::start(r, file)?;
+    let (start, task) = crate::cubes::start(r, file)?;
     let modules = start.len();
     let steps = r.steps.unwrap_or(file.config.test.steps);
     if steps > srmr_lattice::limits::MAX_STEPS {
@@ -146,7 +146,7 @@ fn eval_cubes(
             srmr_lattice::limits::MAX_STEPS
         );
     }
-    let rewards = srmr_learn::test_cubes(&file.policies(), &start, steps, args.runs, r.seed);
+    let rewards = srmr_learn::test_cubes(&file.policies(), &start, &task, steps, args.runs, r.seed);
     let (mean, sd) = (srmr_learn::mean(&rewards), srmr_learn::sd(&rewards));
     if args.json {
         let report = CubeEval {

@@ -178,7 +178,7 @@ fn play_cubes(
     out: &mut dyn Write,
 ) -> Result<()> {
     let r = &args.run;
-    let mut robot = crate::cubes::start(r, file)?;
+    let (mut robot, task) = crate::cubes::start(r, file)?;
     if args.show || args.gif.is_some() || args.trace.is_some() {
         bail!("3D runs are drawn with --svg only so far (no --show, --gif or --trace)");
     }
@@ -220,9 +220,10 @@ fn play_cubes(
         ..srmr_cubes::Episode::default()
     };
     let obstacles: Vec<[i32; 3]> = robot.obstacles().iter().map(|c| [c.x, c.y, c.z]).collect();
-    let result = srmr_learn::run_cubes(
+    let run = srmr_learn::run_cubes(
         &file.policies(),
         &mut robot,
+        &task,
         &episode,
         &mut stream(r.seed, 0),
         &mut frames,
@@ -230,10 +231,10 @@ fn play_cubes(
     writeln!(
         out,
         "reward {:.3} ({} cubes, {steps} steps, seed {}; {} failed moves)",
-        result.reward(),
+        run.reward,
         robot.len(),
         r.seed,
-        result.failed
+        run.result.failed
     )?;
     if let (Some(mut svg), Some(path)) = (svg_out.take(), &args.svg) {
         svg.write(srmr_draw::cube_strip_svg(&frames.1, &obstacles, &Style::default()).as_bytes())?;

@@ -269,6 +269,7 @@ pub fn run_job(job: &Job) -> TrialRecord {
                 let runs = srmr_learn::test_cube_runs(
                     Some(&trained.policies),
                     &config.cube_start(),
+                    &srmr_learn::cube_task(&config.task).expect("a checked task"),
                     &protocol(t),
                     test_seed(t),
                 );
@@ -285,6 +286,7 @@ pub fn run_job(job: &Job) -> TrialRecord {
                 let runs = srmr_learn::test_cube_runs(
                     None,
                     &srmr_cubes::Robot::block(*modules).expect("a checked size"),
+                    &srmr_lattice::Task::default(),
                     &protocol(t),
                     test_seed(t),
                 );

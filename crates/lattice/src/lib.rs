@@ -62,7 +62,7 @@ pub use neighbourhood::{forced_corners, geometric_moves, prescreen, Neighbourhoo
 pub use observe::{ExtendedObservation, Observation, Support};
 pub use robot::{block_cells, InvalidRobot, Robot};
 pub use shape::{Shape, ShapeError};
-pub use task::{Direction, Rewards, Task, TaskSpec};
+pub use task::{Direction, Rewards, Task, TaskSpec, MAX_COORDINATE, MAX_GOAL_CELLS};
 pub use world::{KeyError, Terrain, World, MAX_EXTENT};
 
 /// The portable, seedable generator behind every random choice in srmr.

@@ -34,6 +34,7 @@ fn main() {
     let tests = test_cubes(
         &trained.policies,
         &Robot::block(modules).unwrap(),
+        &srmr_lattice::Task::default(),
         50,
         100,
         1,

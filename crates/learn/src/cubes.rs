@@ -10,6 +10,7 @@
 mod file;
 mod masks;
 mod policy;
+mod task;
 mod td;
 mod train;
 mod world;
@@ -17,6 +18,7 @@ mod world;
 pub use file::{CubePolicyFile, CubePolicyRecord};
 pub use masks::cube_masks;
 pub use policy::{mirror_observation, CubePolicy, CubeSpace, Features, SUPPORT_BIT};
+pub use task::cube_task;
 pub use train::{train_cubes, CubeTrained};
 pub(crate) use world::start_robot;
 pub use world::{CubeWorld, EXTRUSION_MARGIN};
@@ -24,6 +26,7 @@ pub use world::{CubeWorld, EXTRUSION_MARGIN};
 use crate::config::{LearnConfig, Learner, Mode};
 use rand::Rng;
 use srmr_cubes::{Action, Controller, Episode, Robot, Turn};
+use srmr_lattice::Task;
 use train::Actor;
 
 /// Why a config cannot run in 3D (yet).
@@ -41,9 +44,7 @@ pub fn check_cubes(config: &LearnConfig) -> Result<(), String> {
     if config.observation != d.observation || config.partial_policy {
         return Err("3D policies observe the 18 cells of docs/cubes.md K4 (and the support bit): no observation kind or partial_policy".into());
     }
-    if !config.task.is_default() {
-        return Err("3D robots roll East: no task".into());
-    }
+    cube_task(&config.task)?;
     if !config.world.is_flat() && config.incremental != d.incremental {
         return Err(
             "IGAPS grows start blocks on flat ground in 3D (leave out incremental or world)".into(),
@@ -65,33 +66,50 @@ pub fn check_cubes(config: &LearnConfig) -> Result<(), String> {
     Ok(())
 }
 
+/// One run's outcome: the simulator's, and the robot's reward under the
+/// task (K13; for the paper's, [`srmr_cubes::EpisodeResult::reward`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CubeRun {
+    pub result: srmr_cubes::EpisodeResult,
+    pub reward: f64,
+}
+
 /// One run of learned policies (sampled at their beta, nothing learned) on
-/// `robot`, watched by `observer`; distributed policies are first permuted
-/// over the robot's cells.
+/// `robot` under `task`, watched by `observer`; distributed policies are
+/// first permuted over the robot's cells.
 pub fn run_cubes<R: Rng + ?Sized, O: srmr_cubes::Observer>(
     policies: &[CubePolicy],
     robot: &mut Robot,
+    task: &Task,
     episode: &Episode,
     rng: &mut R,
     observer: &mut O,
-) -> srmr_cubes::EpisodeResult {
+) -> CubeRun {
     let mut policies = policies.to_vec();
     if policies.len() > 1 {
         robot.shuffle_modules(rng);
     }
+    let start = robot.cells().to_vec();
     let mut actor = Actor {
         policies: &mut policies,
         init: 0.0,
         learning: false,
     };
-    episode.run(robot, &mut actor, rng, observer)
+    let result = episode.run(robot, &mut actor, rng, observer);
+    let reward = if task.is_east() {
+        result.reward()
+    } else {
+        task::rewards(task, &start, robot.cells()).robot
+    };
+    CubeRun { result, reward }
 }
 
 /// Test runs: the reward of each of `runs` runs of `steps` steps from
-/// `start`, run `k` from `stream(seed, k)`.
+/// `start` under `task`, run `k` from `stream(seed, k)`.
 pub fn test_cubes(
     policies: &[CubePolicy],
     start: &Robot,
+    task: &Task,
     steps: usize,
     runs: u64,
     seed: u64,
@@ -106,11 +124,12 @@ pub fn test_cubes(
             run_cubes(
                 policies,
                 &mut robot,
+                task,
                 &episode,
                 &mut srmr_lattice::stream(seed, k),
                 &mut (),
             )
-            .reward()
+            .reward
         })
         .collect()
 }
@@ -127,14 +146,17 @@ impl Controller for Greedy<'_> {
     }
 }
 
-/// Watches a test run: the centre of mass and the shape after every step.
-struct Watch {
+/// Watches a test run: the task's progress (East: the centre of mass's
+/// `x`), when a goal was first reached, and the shape after every step.
+struct Watch<'a> {
+    task: &'a Task,
     steps: usize,
-    centroids: Vec<f64>,
+    progress: Vec<f64>,
     shapes: Vec<u64>,
+    reached: Option<usize>,
 }
 
-impl srmr_cubes::Observer for Watch {
+impl srmr_cubes::Observer for Watch<'_> {
     fn start(&mut self, robot: &Robot) {
         self.record(robot);
     }
@@ -143,10 +165,17 @@ impl srmr_cubes::Observer for Watch {
     }
 }
 
-impl Watch {
+impl Watch<'_> {
     fn record(&mut self, robot: &Robot) {
-        if self.centroids.len() <= self.steps {
-            self.centroids.push(robot.centroid_x());
+        let step = self.progress.len();
+        if step <= self.steps {
+            self.progress.push(task::progress(self.task, robot.cells()));
+            if self.reached.is_none()
+                && matches!(self.task, Task::Goal { .. })
+                && task::success(self.task, robot.cells()) == Some(1.0)
+            {
+                self.reached = Some(step);
+            }
         }
         // The set of occupied cells, whichever module is where.
         let shape = robot.cells().iter().fold(0u64, |h, c| {
@@ -195,6 +224,7 @@ impl srmr_cubes::Observer for Stall {
 pub fn test_cube_runs(
     policies: Option<&[CubePolicy]>,
     start: &Robot,
+    task: &Task,
     protocol: &crate::TestProtocol,
     seed: u64,
 ) -> Vec<crate::TestRun> {
@@ -209,9 +239,11 @@ pub fn test_cube_runs(
                 robot.shuffle_modules(&mut rng);
             }
             let mut watch = Watch {
+                task,
                 steps,
-                centroids: Vec::with_capacity(steps + 1),
+                progress: Vec::with_capacity(steps + 1),
                 shapes: Vec::with_capacity(RECURRENCE_FACTOR * steps + 1),
+                reached: None,
             };
             let long = Episode {
                 steps: RECURRENCE_FACTOR * steps,
@@ -231,7 +263,7 @@ pub fn test_cube_runs(
                     long.run(&mut robot, &mut srmr_cubes::Uniform, &mut rng, &mut watch);
                 }
             }
-            let c = &watch.centroids;
+            let c = &watch.progress;
             let advances = advance_windows(steps).map(|w| c[c.len() - 1] - c[c.len() - 1 - w]);
             let mut rng = srmr_lattice::stream(seed, 2 * k + 1);
             let mut robot = start.clone();
@@ -253,8 +285,9 @@ pub fn test_cube_runs(
                 frozen: stall.frozen,
                 recurrent: is_recurrent(&watch.shapes, steps),
                 advances,
-                success: None,
-                reached: None,
+                success: matches!(task, Task::Goal { .. })
+                    .then_some(watch.reached.is_some() as i32 as f64),
+                reached: watch.reached,
             }
         })
         .collect()

@@ -58,9 +58,9 @@ pub use config::{
     TestProtocol,
 };
 pub use cubes::{
-    check_cubes, cube_masks, mirror_observation, run_cubes, test_cube_runs, test_cubes,
-    train_cubes, CubePolicy, CubePolicyFile, CubePolicyRecord, CubeSpace, CubeTrained, CubeWorld,
-    Features, EXTRUSION_MARGIN, SUPPORT_BIT,
+    check_cubes, cube_masks, cube_task, mirror_observation, run_cubes, test_cube_runs, test_cubes,
+    train_cubes, CubePolicy, CubePolicyFile, CubePolicyRecord, CubeRun, CubeSpace, CubeTrained,
+    CubeWorld, Features, EXTRUSION_MARGIN, SUPPORT_BIT,
 };
 pub use distill::{distill, distill_with, Distilled, DistilledRule};
 pub use evaluate::{

@@ -2,7 +2,7 @@
 //! random controller does not, and the same seed learns the same.
 
 use srmr_cubes::{Episode, Robot, Uniform};
-use srmr_lattice::stream;
+use srmr_lattice::{stream, Task};
 use srmr_learn::{check_cubes, test_cubes, train_cubes, LearnConfig, Mode};
 
 fn block8() -> Robot {
@@ -23,7 +23,14 @@ fn gaps_learns_to_roll_eight_cubes_east() {
     .resolve()
     .unwrap();
     let trained = train_cubes(&config, 0);
-    let learned = mean(&test_cubes(&trained.policies, &block8(), 50, 50, 1));
+    let learned = mean(&test_cubes(
+        &trained.policies,
+        &block8(),
+        &Task::default(),
+        50,
+        50,
+        1,
+    ));
     let random = mean(
         &(0..50)
             .map(|k| {
@@ -85,7 +92,16 @@ fn the_y_mirror_shares_rows_and_learns_faster_here() {
         train_cubes(&config(false), 0),
         train_cubes(&config(true), 0),
     );
-    let score = |t: &srmr_learn::CubeTrained| mean(&test_cubes(&t.policies, &block8(), 50, 50, 1));
+    let score = |t: &srmr_learn::CubeTrained| {
+        mean(&test_cubes(
+            &t.policies,
+            &block8(),
+            &Task::default(),
+            50,
+            50,
+            1,
+        ))
+    };
     assert!(
         score(&mirrored) > score(&plain),
         "{} vs {}",
@@ -149,11 +165,11 @@ fn cube_test_runs_measure_reward_stuck_and_frozen_as_in_2d() {
         runs: 12,
         ..TestProtocol::default()
     };
-    let random = test_cube_runs(None, &block8(), &protocol, 3);
+    let random = test_cube_runs(None, &block8(), &Task::default(), &protocol, 3);
     assert_eq!(random.len(), 12);
     assert_eq!(
         random,
-        test_cube_runs(None, &block8(), &protocol, 3),
+        test_cube_runs(None, &block8(), &Task::default(), &protocol, 3),
         "same seed, same runs"
     );
     // The random controller wanders: rarely far, and never frozen greedily
@@ -173,6 +189,7 @@ fn cube_test_runs_measure_reward_stuck_and_frozen_as_in_2d() {
     let learned = test_cube_runs(
         Some(&train_cubes(&config, 0).policies),
         &block8(),
+        &Task::default(),
         &protocol,
         3,
     );

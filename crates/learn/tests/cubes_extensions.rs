@@ -1,11 +1,13 @@
 //! The paper's extensions on sliding cubes (docs/cubes.md K12):
-//! pre-screening, the support bit, LLGAPS over 3D masks, IGAPS stages, and
-//! policy files that keep them.
+//! pre-screening, the support bit, LLGAPS over 3D masks, IGAPS stages,
+//! policy files that keep them, and tasks in the horizontal plane.
 
 use srmr_cubes::{prescreened, Action, Robot};
+use srmr_lattice::Task;
+use srmr_lattice::TaskSpec;
 use srmr_learn::{
-    check_cubes, mirror_observation, test_cubes, train_cubes, CubePolicyFile, Incremental,
-    LearnConfig, Learner, SupportKind, SUPPORT_BIT,
+    check_cubes, cube_task, mirror_observation, test_cube_runs, test_cubes, train_cubes,
+    CubePolicyFile, Incremental, LearnConfig, Learner, SupportKind, TestProtocol, SUPPORT_BIT,
 };
 
 fn mean(v: &[f64]) -> f64 {
@@ -30,6 +32,7 @@ fn score(config: &LearnConfig) -> f64 {
     mean(&test_cubes(
         &trained.policies,
         &Robot::block(8).unwrap(),
+        &Task::default(),
         50,
         50,
         1,
@@ -152,8 +155,15 @@ fn llgaps_and_prescreened_policies_survive_their_files() {
             );
         }
         assert_eq!(
-            test_cubes(&back, &Robot::block(8).unwrap(), 50, 5, 2),
-            test_cubes(&trained.policies, &Robot::block(8).unwrap(), 50, 5, 2)
+            test_cubes(&back, &Robot::block(8).unwrap(), &Task::default(), 50, 5, 2),
+            test_cubes(
+                &trained.policies,
+                &Robot::block(8).unwrap(),
+                &Task::default(),
+                50,
+                5,
+                2
+            )
         );
     }
 }
@@ -175,4 +185,64 @@ fn what_3d_does_not_have_is_refused_with_a_reason() {
     assert!(check_cubes(&partial)
         .unwrap_err()
         .contains("partial_policy"));
+}
+
+#[test]
+fn cubes_roll_where_the_task_says_and_reach_a_goal() {
+    let with = |spec: &str| {
+        LearnConfig {
+            task: TaskSpec::from_spec(spec).unwrap(),
+            ..eight(Learner::Gaps, true)
+        }
+        .resolve()
+        .unwrap()
+    };
+    let block = Robot::block(8).unwrap();
+    // West: measured 3.6 (and -3.6 judged East).
+    let west = with("locomotion:direction=W");
+    let trained = train_cubes(&west, 0);
+    let task = cube_task(&west.task).unwrap();
+    let reward = mean(&test_cubes(&trained.policies, &block, &task, 50, 50, 1));
+    assert!(reward > 2.0, "West {reward}");
+    let east = mean(&test_cubes(
+        &trained.policies,
+        &block,
+        &Task::default(),
+        50,
+        50,
+        1,
+    ));
+    assert!((east + reward).abs() < 1e-9, "East {east}");
+    // A goal 6 cells North (lateral), any height.
+    let goal = with("goal:x=0,y=6");
+    let task = cube_task(&goal.task).unwrap();
+    let runs = test_cube_runs(
+        Some(&train_cubes(&goal, 0).policies),
+        &block,
+        &task,
+        &TestProtocol::default(),
+        4,
+    );
+    let reached =
+        |runs: &[srmr_learn::TestRun]| runs.iter().filter(|r| r.success == Some(1.0)).count();
+    let random = test_cube_runs(None, &block, &task, &TestProtocol::default(), 4);
+    // Measured: 3 of 10 runs (the random controller: 0).
+    assert!(
+        reached(&runs) >= 3 && reached(&random) < reached(&runs),
+        "reached in {} of 10, random {}",
+        reached(&runs),
+        reached(&random)
+    );
+    assert!(runs
+        .iter()
+        .all(|r| r.reached.is_some() == (r.success == Some(1.0))));
+    let shape = LearnConfig {
+        task: TaskSpec::Shape {
+            cells: vec![[0, 0]; 8],
+            relative: true,
+            offset: [0, 0],
+        },
+        ..eight(Learner::Gaps, false)
+    };
+    assert!(check_cubes(&shape).unwrap_err().contains("target shape"));
 }

@@ -4,11 +4,13 @@
 //! displacement; the last transitions of an episode are terminal.
 
 use super::policy::{boltzmann, CubePolicy, CubeSpace, A};
+use super::task::{cube_task, plane};
 use super::train::CubeTrained;
 use crate::config::{LearnConfig, Learner};
 use rand::{Rng, RngExt};
 use rustc_hash::FxHashMap;
-use srmr_cubes::{Action, Controller, Episode, Turn};
+use srmr_cubes::{Action, Cell, Controller, Episode, Turn};
+use srmr_lattice::Task;
 
 struct CubeTd {
     sarsa: bool,
@@ -16,13 +18,24 @@ struct CubeTd {
     gamma: f64,
     alpha: f64,
     beta: f64,
-    /// Per module: its last turn's observation, action and `x`.
-    pending: Vec<Option<(u32, Action, i32)>>,
+    /// Per module: its last turn's observation, action and cell.
+    pending: Vec<Option<(u32, Action, Cell)>>,
+    task: Task,
 }
 
 impl CubeTd {
     fn row(&self, o: u32) -> [f64; A] {
         self.q.get(&o).copied().unwrap_or([0.0; A])
+    }
+
+    /// A module's reward for a move: its East displacement (the paper's),
+    /// or the task's (K13).
+    fn reward(&self, from: Cell, to: Cell) -> f64 {
+        if self.task.is_east() {
+            (to.x - from.x) as f64
+        } else {
+            self.task.module_reward(plane(from), plane(to))
+        }
     }
 
     fn add(&mut self, o: u32, a: Action, target: f64) {
@@ -35,7 +48,7 @@ impl CubeTd {
 impl Controller for CubeTd {
     fn choose<R: Rng + ?Sized>(&mut self, turn: &Turn<'_>, rng: &mut R) -> Action {
         let o = turn.observation();
-        let x = turn.robot().cell(turn.module).x;
+        let x = turn.robot().cell(turn.module);
         let row = self.row(o);
         let (_, cum) = boltzmann(&row, self.beta, (1 << A) - 1);
         let u: f64 = rng.random();
@@ -47,7 +60,8 @@ impl Controller for CubeTd {
             } else {
                 row.iter().fold(f64::NEG_INFINITY, |m, &v| m.max(v))
             };
-            self.add(po, pa, (x - px) as f64 + self.gamma * future);
+            let r = self.reward(px, x);
+            self.add(po, pa, r + self.gamma * future);
         }
         self.pending[turn.module] = Some((o, next, x));
         next
@@ -64,6 +78,7 @@ pub(crate) fn train_td(config: &LearnConfig, seed: u64) -> CubeTrained {
         alpha: 0.0,
         beta: 1.0,
         pending: Vec::new(),
+        task: cube_task(&config.task).expect("a checked task"),
     };
     let start = config.cube_start();
     let episode = Episode {
@@ -75,13 +90,19 @@ pub(crate) fn train_td(config: &LearnConfig, seed: u64) -> CubeTrained {
         (td.alpha, td.beta) = (alpha.at(e), beta.at(e));
         td.pending = vec![None; config.modules];
         let mut robot = start.clone();
+        let start_cells = robot.cells().to_vec();
         let result = episode.run(&mut robot, &mut td, &mut rng, &mut ());
         for (m, pending) in std::mem::take(&mut td.pending).into_iter().enumerate() {
-            if let Some((o, a, x)) = pending {
-                td.add(o, a, (robot.cell(m).x - x) as f64);
+            if let Some((o, a, from)) = pending {
+                let r = td.reward(from, robot.cell(m));
+                td.add(o, a, r);
             }
         }
-        curve.push(result.reward());
+        curve.push(if td.task.is_east() {
+            result.reward()
+        } else {
+            super::task::rewards(&td.task, &start_cells, robot.cells()).robot
+        });
     }
     // Tested as the 2D baselines are: Boltzmann over Q at the final beta.
     let mut policy = CubePolicy {

@@ -3,6 +3,7 @@
 //! `td`.
 
 use super::policy::{init_noise, CubePolicy};
+use super::task::{cube_task, rewards};
 use super::td::train_td;
 use crate::config::{LearnConfig, Learner, Mode};
 use rand::Rng;
@@ -61,6 +62,8 @@ pub fn train_cubes(config: &LearnConfig, seed: u64) -> CubeTrained {
         .map(|_| CubePolicy::initial(config, beta.at(0), &mut rng))
         .collect();
     let init = init_noise(config);
+    let task = cube_task(&config.task).expect("a checked task");
+    let east = task.is_east();
     let episode = Episode {
         steps: config.steps,
         order: config.order,
@@ -85,6 +88,11 @@ pub fn train_cubes(config: &LearnConfig, seed: u64) -> CubeTrained {
             if n > 1 {
                 robot.shuffle_modules(&mut rng);
             }
+            let from = if east {
+                Vec::new()
+            } else {
+                robot.cells().to_vec()
+            };
             let result = {
                 let mut actor = Actor {
                     policies: &mut policies,
@@ -93,15 +101,24 @@ pub fn train_cubes(config: &LearnConfig, seed: u64) -> CubeTrained {
                 };
                 episode.run(&mut robot, &mut actor, &mut rng, &mut ())
             };
+            // The paper's reward exactly, or the task's (K13).
+            let task_rewards = (!east).then(|| rewards(&task, &from, robot.cells()));
+            let reward = task_rewards
+                .as_ref()
+                .map_or_else(|| result.reward(), |r| r.robot);
             let a = alpha.at(e);
             if n == 1 {
-                policies[0].update(a, result.reward());
+                policies[0].update(a, reward);
             } else {
-                for (p, &d) in policies.iter_mut().zip(&result.displacement) {
-                    p.update(a, d as f64);
+                for (k, p) in policies.iter_mut().enumerate() {
+                    let own = match &task_rewards {
+                        Some(r) => r.modules[k],
+                        None => result.displacement[k] as f64,
+                    };
+                    p.update(a, own);
                 }
             }
-            curve.push(result.reward());
+            curve.push(reward);
             e += 1;
         }
     }
