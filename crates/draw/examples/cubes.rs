@@ -51,11 +51,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         run_cubes(
             &trained.policies,
             &mut robot,
+            &srmr_lattice::Task::default(),
             &episode,
             &mut rng,
             &mut frames,
         )
-        .reward()
+        .reward
     } else {
         let mut robot = Robot::block(27)?;
         episode
