@@ -285,7 +285,8 @@ pub fn run_job(job: &Job) -> TrialRecord {
             let trained = srmr_learn::train_cubes(config, seed);
             for t in &job.tests {
                 let (p, start) = (Some(&trained.policies[..]), config.cube_start());
-                let runs = test_cube_runs(p, &start, &protocol(t), test_seed(t));
+                let task = srmr_learn::cube_task(&config.task).expect("a checked task");
+                let runs = test_cube_runs(p, &start, &task, &protocol(t), test_seed(t));
                 let drawn = cube_films(p, &start, &protocol(t), test_seed(t), &runs);
                 films.insert(t.key(), drawn);
                 tests.insert(t.key(), runs);
@@ -299,7 +300,8 @@ pub fn run_job(job: &Job) -> TrialRecord {
         } => {
             for t in &job.tests {
                 let start = srmr_cubes::Robot::block(*modules).expect("a checked size");
-                let runs = test_cube_runs(None, &start, &protocol(t), test_seed(t));
+                let task = srmr_lattice::Task::default();
+                let runs = test_cube_runs(None, &start, &task, &protocol(t), test_seed(t));
                 let drawn = cube_films(None, &start, &protocol(t), test_seed(t), &runs);
                 films.insert(t.key(), drawn);
                 tests.insert(t.key(), runs);

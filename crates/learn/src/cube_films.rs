@@ -27,7 +27,7 @@ pub struct CubeFilmFrame {
 
 /// Films of the first stuck run of `runs` (if one was stuck) and of the
 /// best run that was not (if any), in that order: `runs` are the test
-/// runs `test_cube_runs(policies, start, protocol, seed)` gave, replayed
+/// runs `test_cube_runs(policies, start, task, protocol, seed)` gave, replayed
 /// for their `T` steps with every `T/5`-th step kept (the 2D films' six).
 pub fn cube_films(
     policies: Option<&[CubePolicy]>,
@@ -112,7 +112,7 @@ mod tests {
         };
         // The random controller on 8 cubes gets stuck now and then.
         let start = Robot::block(8).unwrap();
-        let runs = test_cube_runs(None, &start, &protocol, 7);
+        let runs = test_cube_runs(None, &start, &srmr_lattice::Task::default(), &protocol, 7);
         let films = cube_films(None, &start, &protocol, 7, &runs);
         assert!(!films.is_empty() && films.len() <= 2);
         for film in &films {
