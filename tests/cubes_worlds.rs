@@ -1,7 +1,7 @@
 //! 3D shape files (docs/cubes.md K11) on the command line: inspected as JSON
 //! cell lists are, trained on (`--world`, `world.file`), tested and played
 //! in; floating or disconnected robots, and 2D and 3D mixed, refused with
-//! exit 2 and the file's line.
+//! exit 2 and the file's line; 3D configs swept.
 
 use assert_cmd::Command;
 use serde_json::Value;
@@ -194,4 +194,37 @@ fn a_3d_world_trains_tests_and_plays_and_mixing_models_is_refused() {
         ),
         "12 modules, not 8",
     );
+}
+
+#[test]
+fn a_3d_config_sweeps() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(
+        d.join("s.toml"),
+        "dimensions = 3\nmodules = 8\nepisodes = 100\nprescreen = true\n",
+    )
+    .unwrap();
+    let args = [
+        "sweep",
+        "s.toml",
+        "--grid",
+        "alpha.start=0.003,0.01",
+        "--trials",
+        "2",
+        "--out",
+        "sw",
+        "--quiet",
+    ];
+    let o = srmr(d, &args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report = std::fs::read_to_string(d.join("sw/report.md")).unwrap();
+    assert!(
+        report.contains("### Sensitivity to `alpha.start`"),
+        "{report}"
+    );
+    assert_eq!(std::fs::read_dir(d.join("sw/trials")).unwrap().count(), 4);
+    // Resumed: nothing runs again.
+    let again = srmr(d, &args);
+    assert!(String::from_utf8_lossy(&again.stdout).contains("0 trials run, 4 already there"));
 }

@@ -617,14 +617,10 @@ impl Experiment {
             .find(|c| c.subject.dimensions() == 3)
         {
             let world_test = experiment.tests.iter().any(|t| t.world.is_some());
-            if experiment.keep_policies
-                || experiment.view != View::Table
-                || world_test
-                || !experiment.sweeps.is_empty()
-            {
+            if experiment.keep_policies || experiment.view != View::Table || world_test {
                 return Err(at(
                     "dimensions",
-                    format!("condition `{}`: 3D experiments keep no policies, have the table view, test on flat ground and sweep nothing, so far", c.name),
+                    format!("condition `{}`: 3D experiments keep no policies, have the table view and test in the world they learned in, so far", c.name),
                 ));
             }
         }
