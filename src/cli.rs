@@ -78,6 +78,10 @@ pub struct WorldCommandArgs {
     /// Modules of the start block.
     #[arg(long, value_name = "N", default_value_t = 15)]
     pub modules: usize,
+    /// 3: the start block of cubes among the terrain extruded across y, as
+    /// a 3D shape file (docs/cubes.md K11).
+    #[arg(long, value_name = "2|3", default_value_t = 2, value_parser = clap::value_parser!(u8).range(2..=3))]
+    pub dimensions: u8,
     /// Write the shape file here instead of printing it.
     #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,

@@ -101,10 +101,24 @@ pub fn run(args: &WorldCommandArgs, out: &mut dyn Write) -> Result<()> {
         );
     }
     let output = args.out.as_deref().map(Output::create).transpose()?;
-    let robot = terrain
-        .place(srmr_lattice::block_cells(args.modules))
-        .map_err(|e| anyhow!("--world {}: {e}", args.terrain))?;
-    let text = Shape::render_world(robot.cells(), robot.obstacles());
+    let (text, modules, obstacles) = if args.dimensions == 3 {
+        let config = srmr_learn::LearnConfig {
+            dimensions: 3,
+            modules: args.modules,
+            world: terrain,
+            ..srmr_learn::LearnConfig::default()
+        };
+        srmr_learn::check_cubes(&config).map_err(|e| anyhow!("--world {}: {e}", args.terrain))?;
+        let robot = config.cube_start();
+        let text = CubeShape::render(robot.cells(), robot.obstacles());
+        (text, robot.len(), robot.obstacles().len())
+    } else {
+        let robot = terrain
+            .place(srmr_lattice::block_cells(args.modules))
+            .map_err(|e| anyhow!("--world {}: {e}", args.terrain))?;
+        let text = Shape::render_world(robot.cells(), robot.obstacles());
+        (text, robot.len(), robot.obstacles().len())
+    };
     match output {
         Some(mut file) => {
             file.write(text.as_bytes())?;
@@ -113,8 +127,8 @@ pub fn run(args: &WorldCommandArgs, out: &mut dyn Write) -> Result<()> {
                 out,
                 "wrote {} ({} modules, {} obstacle cells)",
                 file_name(args.out.as_deref()),
-                robot.len(),
-                robot.obstacles().len()
+                modules,
+                obstacles
             )?;
         }
         None => write!(out, "{text}")?,

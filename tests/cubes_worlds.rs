@@ -228,3 +228,30 @@ fn a_3d_config_sweeps() {
     let again = srmr(d, &args);
     assert!(String::from_utf8_lossy(&again.stdout).contains("0 trials run, 4 already there"));
 }
+
+#[test]
+fn srmr_world_writes_an_extruded_3d_world_that_reads_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let w = srmr(
+        d,
+        &[
+            "world",
+            "step:height=1,length=3",
+            "--modules",
+            "8",
+            "--dimensions",
+            "3",
+            "--out",
+            "s.shape",
+        ],
+    );
+    assert!(w.status.success(), "{}", String::from_utf8_lossy(&w.stderr));
+    // 3 columns of the step, 22 rows across y (2 of the block and 10 on either side).
+    assert!(String::from_utf8_lossy(&w.stdout).contains("(8 modules, 66 obstacle cells)"));
+    let i = srmr(d, &["inspect", "s.shape"]);
+    assert!(i.status.success(), "{}", String::from_utf8_lossy(&i.stderr));
+    let report: Value = serde_json::from_slice(&i.stdout).unwrap();
+    assert_eq!(report["modules"].as_array().unwrap().len(), 8);
+    refused(&srmr(d, &["world", "cells", "--dimensions", "3"]), "world");
+}
