@@ -75,8 +75,12 @@ pub struct Tuning {
 }
 
 impl Tuning {
-    /// Whether `config` has every key of `match`.
+    /// Whether `config` has every key of `match`. The pilots are 2D: a 3D
+    /// config (`docs/cubes.md`) states its own step sizes.
     pub fn applies(&self, config: &LearnConfig) -> bool {
+        if config.dimensions == 3 {
+            return false;
+        }
         let Ok(table) = Table::try_from(config) else {
             return false;
         };
