@@ -377,6 +377,16 @@ mod tests {
     }
 
     #[test]
+    fn the_block_is_drawn_as_it_was() {
+        // A snapshot: any change to the picture shows here (update it when meant).
+        let svg = cube_strip_svg(&[block(0, 0), block(4, 1)], &[[4, 1, 0]], &Style::default());
+        let fnv = svg.unwrap().bytes().fold(0xcbf29ce484222325_u64, |h, b| {
+            (h ^ b as u64).wrapping_mul(0x100000001b3)
+        });
+        assert_eq!(fnv, 7808109166437051145);
+    }
+
+    #[test]
     fn frames_share_one_box_and_the_output_is_stable() {
         let frames = [block(0, 0), block(10, 3), block(20, 6)];
         let svg = cube_strip_svg(&frames, &[[14, 0, 0]], &Style::default()).unwrap();
