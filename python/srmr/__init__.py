@@ -6,6 +6,8 @@ Kaelbling & Rus (IJRR 2008), simulated exactly by srmr's Rust core.
 - :class:`VecEnv`: many robots stepped in one call, for speed.
 - :func:`train` and :class:`Policy`: srmr's learners, and the policy files
   the command line reads and writes.
+- ``dimensions=3`` (a keyword of all three environments, and a key of
+  ``train``): the 3D sliding-cube model of docs/cubes.md.
 
 >>> import srmr
 >>> e = srmr.env(modules=15, max_cycles=50)
@@ -15,7 +17,7 @@ True
 """
 
 from ._srmr import __version__
-from ._spaces import ACTIONS
+from ._spaces import ACTIONS, CUBE_ACTIONS
 from .aec import SrmrEnv, env, raw_env
 from .parallel import SrmrParallelEnv, parallel_env
 from .policy import Policy, train
@@ -23,6 +25,7 @@ from .vector import VecEnv
 
 __all__ = [
     "ACTIONS",
+    "CUBE_ACTIONS",
     "Policy",
     "SrmrEnv",
     "SrmrParallelEnv",

@@ -12,22 +12,27 @@ RENDER_MODES = ["human", "ansi", "rgb_array"]
 #: The nine actions, in srmr's numbering (0 = NOP, then N clockwise to NW).
 ACTIONS = list(_srmr.ACTIONS)
 
+#: The 19 actions of the 3D cube model (``dimensions=3``, docs/cubes.md K2):
+#: NOP, the faces E, W, N, S, U, D, then the edge diagonals.
+CUBE_ACTIONS = list(_srmr.CUBE_ACTIONS)
 
-def session(config: dict, render_mode: str | None) -> _srmr.Session:
-    """A Rust session for environment keywords (checked there)."""
+
+def session(config: dict, render_mode: str | None):
+    """A Rust session for environment keywords (checked there): a
+    ``Session``, or a ``CubeSession`` with ``dimensions=3``."""
     if render_mode is not None and render_mode not in RENDER_MODES:
         raise ValueError(
             f"render_mode={render_mode!r}: expected None or one of {RENDER_MODES}"
         )
-    return _srmr.Session(config, 0)
+    return _srmr.session(config, 0)
 
 
-def observation_space(bits: int) -> spaces.Dict:
+def observation_space(bits: int, actions: int = 9) -> spaces.Dict:
     """A module's observation: its bits (uint8 0/1) and the action mask (int8)."""
     return spaces.Dict(
         {
             "observation": spaces.Box(0, 1, (bits,), np.uint8),
-            "action_mask": spaces.Box(0, 1, (9,), np.int8),
+            "action_mask": spaces.Box(0, 1, (actions,), np.int8),
         }
     )
 
@@ -62,13 +67,14 @@ def seed_of(seed) -> int | None:
     return int(seed)
 
 
-def action_of(action) -> int:
-    """An action (0..9) from an int or NumPy integer; TypeError otherwise."""
+def action_of(action, count: int = 9) -> int:
+    """An action (0..count) from an int or NumPy integer; TypeError otherwise."""
     if isinstance(action, (bool, np.bool_)) or not isinstance(
         action, (int, np.integer)
     ):
+        names = ACTIONS if count == 9 else CUBE_ACTIONS
         raise TypeError(
-            f"action {action!r}: expected an int 0..8 (0 = NOP, 1..8 = {', '.join(ACTIONS[1:])})"
+            f"action {action!r}: expected an int 0..{count - 1} (0 = NOP, 1..{count - 1} = {', '.join(names[1:])})"
         )
     return int(action)
 
@@ -82,9 +88,13 @@ class Common:
         self._config = config
         self.render_mode = render_mode
         self.possible_agents = agent_names(self._s.modules)
-        bits = self._s.observation_bits
-        self.observation_spaces = {a: observation_space(bits) for a in self.possible_agents}
-        self.action_spaces = {a: spaces.Discrete(9) for a in self.possible_agents}
+        bits, actions = self._s.observation_bits, self._s.actions
+        #: 2, or 3 for the cube model.
+        self.dimensions = self._s.dimensions
+        self.observation_spaces = {
+            a: observation_space(bits, actions) for a in self.possible_agents
+        }
+        self.action_spaces = {a: spaces.Discrete(actions) for a in self.possible_agents}
         self.max_cycles = self._s.steps
         self.agents = []
 
@@ -95,7 +105,7 @@ class Common:
         return self.action_spaces[agent]
 
     @property
-    def session(self) -> _srmr.Session:
+    def session(self):
         """The Rust session: cells, observations, masks, rewards."""
         return self._s
 

@@ -29,7 +29,10 @@ class SrmrEnv(_spaces.Common, AECEnv):
     (``"goal:x=12,y=3"``, a dict as ``[task]``), ``action_mask``
     ("executable": NOP and the moves that would execute now; "allowed":
     what the observation space allows), ``rewards`` ("step": each time
-    step's; "episode": the episode's, at its end), ``render_mode``.
+    step's; "episode": the episode's, at its end), ``render_mode``;
+    ``dimensions`` (2, or 3 for the sliding-cube model of docs/cubes.md:
+    19 actions, 18-bit observations or 26 with ``corners=True``, flat
+    ground, rolling East).
 
     Agents ``module_0`` ... take turns in the seeded turn order, drawn as
     ``srmr play --seed`` draws it. Rewards are paid when a time step's last
@@ -70,7 +73,7 @@ class SrmrEnv(_spaces.Common, AECEnv):
         if self.truncations[agent] or self.terminations[agent]:
             self._was_dead_step(action)
             return
-        module, failed, ended = self._s.act(_spaces.action_of(action))
+        module, failed, ended = self._s.act(_spaces.action_of(action, self._s.actions))
         self._cumulative_rewards[agent] = 0.0
         self.infos[agent]["failed"] = failed
         if self._paid:

@@ -53,7 +53,7 @@ class SrmrParallelEnv(_spaces.Common, ParallelEnv):
         for a, action in actions.items():
             if a not in index:
                 raise ValueError(f"{a!r} is not an agent of this environment")
-            self._actions[index[a]] = _spaces.action_of(action)
+            self._actions[index[a]] = _spaces.action_of(action, self._s.actions)
         failed = self._s.step(self._actions).tolist()
         rewards = dict(zip(self.possible_agents, self._s.rewards().tolist()))
         over = self._s.over

@@ -72,6 +72,11 @@ class Policy:
     def observation_bits(self) -> int:
         return self._p.observation_bits
 
+    @property
+    def dimensions(self) -> int:
+        """2, or 3 for a cube policy (``srmr train --dimensions 3``)."""
+        return self._p.dimensions
+
     def theta(self, k: int = 0) -> np.ndarray:
         """Parameters of policy ``k``, ``[rows, 9]``."""
         return self._p.theta(k)
@@ -81,7 +86,8 @@ class Policy:
         return obs["observation"] if isinstance(obs, dict) else obs
 
     def probabilities(self, obs, modules=None) -> np.ndarray:
-        """``pi(a | o)``: ``[N, 9]`` (``[9]`` for one observation)."""
+        """``pi(a | o)``: ``[N, 9]`` (``[9]`` for one observation; 19
+        actions for a 3D policy)."""
         bits = self._bits(obs)
         p = self._p.probabilities(bits, modules)
         return p[0] if np.ndim(bits) == 1 else p

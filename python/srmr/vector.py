@@ -26,7 +26,7 @@ class VecEnv:
     ``obs`` uint8 ``[rows, k]`` (observation bits), ``reward`` float32
     ``[E * M]``, ``terminated`` (always false: srmr's tasks have no terminal
     states) and ``truncated`` bool ``[rows]``, ``infos`` with
-    ``action_mask`` uint8 ``[rows, 9]``, ``failed`` and, Gymnasium-style,
+    ``action_mask`` uint8 ``[rows, 9]`` (``[rows, 19]`` in 3D), ``failed`` and, Gymnasium-style,
     ``final_obs`` with ``_final_obs``. A robot whose episode ends is reset
     in the same call (``metadata["autoreset_mode"]``). The arrays are
     allocated once and overwritten by every call: copy what you keep.
@@ -57,11 +57,13 @@ class VecEnv:
         self.max_cycles = self._b.steps
         rows = self.num_envs if turns else self.num_envs * self.num_modules
         self.num_rows = rows
-        bits = self._b.observation_bits
+        bits, actions = self._b.observation_bits, self._b.actions
+        #: Actions of the model: 9, or 19 with ``dimensions=3``.
+        self.num_actions = actions
         self.single_observation_space = spaces.Box(0, 1, (bits,), np.uint8)
-        self.single_action_space = spaces.Discrete(9)
+        self.single_action_space = spaces.Discrete(actions)
         self.observation_space = spaces.Box(0, 1, (rows, bits), np.uint8)
-        self.action_space = spaces.MultiDiscrete(np.full(rows, 9))
+        self.action_space = spaces.MultiDiscrete(np.full(rows, actions))
 
     def _infos(self, mask, failed, final_obs, truncated, agent):
         infos = {"action_mask": mask, "failed": failed}
@@ -90,7 +92,7 @@ class VecEnv:
         return self._b.sample_actions()
 
     def cells(self, e: int) -> np.ndarray:
-        """Module cells of robot ``e``, ``[x, y]`` rows."""
+        """Module cells of robot ``e``, ``[x, y]`` rows (``[x, y, z]`` in 3D)."""
         return self._b.cells(e)
 
     def close(self):

@@ -1,12 +1,16 @@
 //! Many robots stepped together, across threads, into arrays the caller
-//! owns (the Python `VecEnv`). Each robot is a [`Session`] with its own
-//! generator, so results do not depend on the thread count.
+//! owns (the Python `VecEnv`). Each robot is a [`Session`] (or, in 3D, a
+//! [`CubeSession`]) with its own generator, so results do not depend on
+//! the thread count.
 
 use crate::config::EnvConfig;
+use crate::cube_config::CubeConfig;
+use crate::cube_session::CubeSession;
+use crate::model::Model;
 use crate::session::Session;
 use rand::RngExt;
 use rayon::prelude::*;
-use srmr_lattice::{stream, Action, SimRng};
+use srmr_lattice::{stream, SimRng};
 use std::sync::Arc;
 
 /// Robots per rayon task: enough work to outweigh handing it out.
@@ -14,7 +18,8 @@ const CHUNK: usize = 16;
 
 /// What a call writes, row `e * M + i` for module `i` of robot `e` (or row
 /// `e` in turn mode), each slice the caller's: `obs` `k` bytes a row,
-/// `mask` 9. [`Outputs::split`] cuts it into each robot's part, of the same shape.
+/// `mask` one byte per action (9, or 19 in 3D). [`Outputs::split`] cuts it
+/// into each robot's part, of the same shape.
 pub struct Outputs<'a> {
     pub obs: &'a mut [u8],
     pub mask: &'a mut [u8],
@@ -36,7 +41,7 @@ pub struct Outputs<'a> {
 impl<'a> Outputs<'a> {
     /// Each robot's part: `per` rows of observations and flags (`M`, or 1
     /// in turn mode) and `m` of rewards.
-    fn split(self, per: usize, m: usize, k: usize) -> Vec<Outputs<'a>> {
+    fn split(self, per: usize, m: usize, k: usize, actions: usize) -> Vec<Outputs<'a>> {
         let Outputs {
             obs,
             mask,
@@ -47,7 +52,7 @@ impl<'a> Outputs<'a> {
             final_obs,
         } = self;
         obs.chunks_mut(per * k)
-            .zip(mask.chunks_mut(per * 9))
+            .zip(mask.chunks_mut(per * actions))
             .zip(reward.chunks_mut(m))
             .zip(terminated.chunks_mut(per))
             .zip(truncated.chunks_mut(per))
@@ -68,10 +73,11 @@ impl<'a> Outputs<'a> {
     }
 }
 
-/// `E` robots under one [`EnvConfig`].
-pub struct Batch {
-    config: Arc<EnvConfig>,
-    sessions: Vec<Session>,
+/// `E` robots under one [`EnvConfig`] (or, `Batch<CubeSession>`, one
+/// [`CubeConfig`]).
+pub struct Batch<S: Model = Session> {
+    config: Arc<S::Config>,
+    sessions: Vec<S>,
     /// Per robot, for [`Batch::sample_actions`]: a stream apart from the
     /// turn orders', so sampling does not change them.
     samplers: Vec<SimRng>,
@@ -80,7 +86,7 @@ pub struct Batch {
     pool: Option<rayon::ThreadPool>,
 }
 
-impl Batch {
+impl Batch<Session> {
     /// `envs` robots, robot `e` seeded with `seed + e` (as Gymnasium seeds
     /// a vector of environments), on `threads` threads (0: one per core).
     pub fn new(
@@ -89,9 +95,32 @@ impl Batch {
         seed: u64,
         threads: usize,
     ) -> Result<Batch, rayon::ThreadPoolBuildError> {
+        Batch::build(config, envs, seed, threads)
+    }
+}
+
+impl Batch<CubeSession> {
+    /// `envs` 3D robots, seeded and threaded as [`Batch::new`]'s.
+    pub fn cubes(
+        config: CubeConfig,
+        envs: usize,
+        seed: u64,
+        threads: usize,
+    ) -> Result<Batch<CubeSession>, rayon::ThreadPoolBuildError> {
+        Batch::build(config, envs, seed, threads)
+    }
+}
+
+impl<S: Model> Batch<S> {
+    fn build(
+        config: S::Config,
+        envs: usize,
+        seed: u64,
+        threads: usize,
+    ) -> Result<Batch<S>, rayon::ThreadPoolBuildError> {
         let config = Arc::new(config);
         let sessions = (0..envs)
-            .map(|e| Session::new(config.clone(), seed.wrapping_add(e as u64)))
+            .map(|e| S::start(config.clone(), seed.wrapping_add(e as u64)))
             .collect();
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -113,7 +142,7 @@ impl Batch {
             .collect();
     }
 
-    pub fn config(&self) -> &EnvConfig {
+    pub fn config(&self) -> &S::Config {
         &self.config
     }
 
@@ -125,13 +154,13 @@ impl Batch {
         self.sessions.is_empty()
     }
 
-    pub fn sessions(&self) -> &[Session] {
+    pub fn sessions(&self) -> &[S] {
         &self.sessions
     }
 
     /// Runs `work(e, session e, item e)` for every robot, on the pool's
     /// threads or on this one.
-    fn each<T: Send>(&mut self, items: Vec<T>, work: impl Fn(usize, &mut Session, T) + Sync) {
+    fn each<T: Send>(&mut self, items: Vec<T>, work: impl Fn(usize, &mut S, T) + Sync) {
         let sessions = &mut self.sessions;
         match &self.pool {
             None => sessions
@@ -156,8 +185,11 @@ impl Batch {
         if let Some(seed) = seed {
             self.seed_samplers(seed);
         }
-        let (m, k) = (self.config.modules(), self.config.observation_bits());
-        let items: Vec<_> = obs.chunks_mut(m * k).zip(mask.chunks_mut(m * 9)).collect();
+        let (m, k) = (S::modules_of(&self.config), S::bits_of(&self.config));
+        let items: Vec<_> = obs
+            .chunks_mut(m * k)
+            .zip(mask.chunks_mut(m * S::ACTIONS))
+            .collect();
         self.each(items, |e, s, (obs, mask)| {
             s.reset(seed.map(|seed| seed.wrapping_add(e as u64)));
             write_all(s, obs, mask, k);
@@ -167,10 +199,10 @@ impl Batch {
     /// One time step of every robot: `actions[e * M + i]` is module `i` of
     /// robot `e`'s ([`Session::step`]). Robots whose episode ends are reset
     /// at once (Gymnasium's same-step autoreset).
-    pub fn step(&mut self, actions: &[Action], out: Outputs<'_>) {
-        let (m, k) = (self.config.modules(), self.config.observation_bits());
+    pub fn step(&mut self, actions: &[S::Action], out: Outputs<'_>) {
+        let (m, k) = (S::modules_of(&self.config), S::bits_of(&self.config));
         let items: Vec<_> = out
-            .split(m, m, k)
+            .split(m, m, k, S::ACTIONS)
             .into_iter()
             .zip(actions.chunks(m))
             .collect();
@@ -194,10 +226,10 @@ impl Batch {
     /// module ([`Session::act`]); then `obs`/`mask` row `e` are its next
     /// module's and `agent[e]` that module. Rewards (per module, `E * M`)
     /// are paid when a step ends; a robot whose episode ends is reset.
-    pub fn turn(&mut self, actions: &[Action], agent: &mut [u32], out: Outputs<'_>) {
-        let (m, k) = (self.config.modules(), self.config.observation_bits());
+    pub fn turn(&mut self, actions: &[S::Action], agent: &mut [u32], out: Outputs<'_>) {
+        let (m, k) = (S::modules_of(&self.config), S::bits_of(&self.config));
         let items: Vec<_> = out
-            .split(1, m, k)
+            .split(1, m, k, S::ACTIONS)
             .into_iter()
             .zip(actions)
             .zip(agent.iter_mut())
@@ -206,9 +238,9 @@ impl Batch {
             // Rewards are paid at a step's end; the rows are zeroed on the
             // turn after, and left alone between.
             let after_payment = s.at_step_start();
-            let outcome = s.act(action).expect("sessions are reset when over");
-            r.failed[0] = outcome.failed;
-            if outcome.step_ended {
+            let (module, failed, step_ended) = s.act(action).expect("sessions are reset when over");
+            r.failed[0] = failed;
+            if step_ended {
                 for (v, &paid) in r.reward.iter_mut().zip(s.rewards()) {
                     *v = paid as f32;
                 }
@@ -218,7 +250,7 @@ impl Batch {
             r.terminated[0] = false;
             r.truncated[0] = s.is_over();
             if s.is_over() {
-                s.write_observation(outcome.module, r.final_obs);
+                s.write_observation(module, r.final_obs);
                 s.reset(None);
             }
             let next = s.current().expect("a reset session has a turn");
@@ -231,34 +263,34 @@ impl Batch {
     /// Writes turn mode's first rows: each robot's current module, its
     /// observation and mask.
     pub fn write_turns(&mut self, agent: &mut [u32], obs: &mut [u8], mask: &mut [u8]) {
-        let k = self.config.observation_bits();
+        let k = S::bits_of(&self.config);
         for (e, s) in self.sessions.iter_mut().enumerate() {
             let next = s.current().expect("a reset session has a turn");
             agent[e] = next as u32;
             s.write_observation(next, &mut obs[e * k..(e + 1) * k]);
-            s.write_mask(next, &mut mask[e * 9..(e + 1) * 9]);
+            s.write_mask(next, &mut mask[e * S::ACTIONS..(e + 1) * S::ACTIONS]);
         }
     }
 
-    /// A uniformly random legal action among each row's mask (`mask`, 9
-    /// bytes a row, as written by the last call), from each robot's own
+    /// A uniformly random legal action among each row's mask (`mask`, a
+    /// byte per action a row, as written by the last call), from each robot's own
     /// sampler. Sequential: a row is a few nanoseconds.
     pub fn sample_actions(&mut self, mask: &[u8], actions: &mut [u8]) {
         let rows = actions.len() / self.sessions.len().max(1);
         for ((rng, mask), actions) in self
             .samplers
             .iter_mut()
-            .zip(mask.chunks(rows * 9))
+            .zip(mask.chunks(rows * S::ACTIONS))
             .zip(actions.chunks_mut(rows))
         {
-            for (row, a) in mask.chunks_exact(9).zip(actions.iter_mut()) {
+            for (row, a) in mask.chunks_exact(S::ACTIONS).zip(actions.iter_mut()) {
                 *a = pick(row, rng);
             }
         }
     }
 }
 
-/// A uniformly random legal action of a 9-byte mask row (NOP if none).
+/// A uniformly random legal action of a mask row (NOP if none).
 fn pick(row: &[u8], rng: &mut SimRng) -> u8 {
     let legal = row.iter().filter(|&&v| v != 0).count();
     if legal == 0 {
@@ -276,15 +308,15 @@ fn pick(row: &[u8], rng: &mut SimRng) -> u8 {
     0
 }
 
-fn write_observations(s: &Session, obs: &mut [u8], k: usize) {
+fn write_observations<S: Model>(s: &S, obs: &mut [u8], k: usize) {
     for (i, row) in obs.chunks_exact_mut(k).enumerate() {
         s.write_observation(i, row);
     }
 }
 
-fn write_all(s: &mut Session, obs: &mut [u8], mask: &mut [u8], k: usize) {
+fn write_all<S: Model>(s: &mut S, obs: &mut [u8], mask: &mut [u8], k: usize) {
     write_observations(s, obs, k);
-    for (i, row) in mask.chunks_exact_mut(9).enumerate() {
+    for (i, row) in mask.chunks_exact_mut(S::ACTIONS).enumerate() {
         s.write_mask(i, row);
     }
 }

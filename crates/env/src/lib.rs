@@ -13,6 +13,10 @@
 //!   arrays, with same-step autoreset (the Python `VecEnv`).
 //! - [`render`]: the robot as text, or RGB pixels through a [`render::Camera`]
 //!   that keeps an episode's pictures in one growing window.
+//! - 3D (`docs/cubes.md`): [`AnyConfig`] reads the `dimensions` key; a
+//!   [`CubeConfig`] runs [`CubeSession`]s (the same turns, steps, masks
+//!   and rewards over the 19 actions and 18-bit observations) and
+//!   `Batch<CubeSession>` ([`Batch::cubes`]); [`Model`] is what a batch steps.
 //!
 //! ```
 //! use srmr_env::{EnvConfig, Session};
@@ -34,9 +38,15 @@
 
 mod batch;
 mod config;
+mod cube_config;
+mod cube_session;
+mod model;
 pub mod render;
 mod session;
 
 pub use batch::{Batch, Outputs};
 pub use config::{EnvConfig, MaskKind, RewardTiming, ENV_KEYS, LEARN_KEYS};
+pub use cube_config::{AnyConfig, CubeConfig, CUBE_KEYS};
+pub use cube_session::{CubeSession, CubeTurn};
+pub use model::Model;
 pub use session::{Session, TurnOutcome};

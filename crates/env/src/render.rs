@@ -1,5 +1,6 @@
 //! Pictures of a session's robot: text (`ansi`) and RGB pixels (`rgb_array`).
 
+use crate::cube_session::CubeSession;
 use crate::session::Session;
 use srmr_draw::{frame_rgb, text_frames, DrawError, Frame, Scenery, Style};
 use srmr_lattice::Cell;
@@ -9,6 +10,34 @@ use srmr_lattice::Cell;
 pub fn ansi(session: &Session) -> String {
     let frame = Frame::of_robot(session.t(), session.robot());
     text_frames(&[&frame], &session.config().world)
+}
+
+/// A 3D robot now as text: one block of rows per layer, the top layer
+/// first, North rows first, `#` modules and `.` empty cells, over the
+/// robot's bounding box, and the ground (`=`) under the bottom layer.
+pub fn cube_ansi(session: &CubeSession) -> String {
+    let cells = session.robot().cells();
+    let lo = |f: fn(&srmr_cubes::Cell) -> i32| cells.iter().map(f).min().unwrap_or(0);
+    let hi = |f: fn(&srmr_cubes::Cell) -> i32| cells.iter().map(f).max().unwrap_or(0);
+    let (x0, x1, y0, y1) = (lo(|c| c.x), hi(|c| c.x), lo(|c| c.y), hi(|c| c.y));
+    let occupied: std::collections::HashSet<_> = cells.iter().copied().collect();
+    let mut out = format!("t = {}\n", session.t());
+    for z in (0..=hi(|c| c.z)).rev() {
+        out += &format!("z = {z}\n");
+        for y in (y0..=y1).rev() {
+            out.extend((x0..=x1).map(|x| {
+                if occupied.contains(&srmr_cubes::Cell::new(x, y, z)) {
+                    '#'
+                } else {
+                    '.'
+                }
+            }));
+            out.push('\n');
+        }
+    }
+    out += &"=".repeat((x1 - x0 + 1) as usize);
+    out.push('\n');
+    out
 }
 
 /// Follows an episode's pictures: every picture's window covers the start

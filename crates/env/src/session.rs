@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 /// Byte `b` of `SPREAD[v]` (little-endian) is bit `b` of `v`: eight bits
 /// written as eight 0/1 bytes by one copy.
-static SPREAD: [u64; 256] = {
+pub(crate) static SPREAD: [u64; 256] = {
     let mut table = [0u64; 256];
     let mut v = 0;
     while v < 256 {
@@ -275,5 +275,52 @@ impl Session {
     /// The task's success measure now ([`srmr_lattice::Task::success`]).
     pub fn success(&self) -> Option<f64> {
         self.config.world.task.success(self.robot.cells())
+    }
+}
+
+impl crate::model::Model for Session {
+    type Config = EnvConfig;
+    type Action = Action;
+    const ACTIONS: usize = 9;
+
+    fn start(config: Arc<EnvConfig>, seed: u64) -> Session {
+        Session::new(config, seed)
+    }
+    fn modules_of(config: &EnvConfig) -> usize {
+        config.modules()
+    }
+    fn bits_of(config: &EnvConfig) -> usize {
+        config.observation_bits()
+    }
+    fn reset(&mut self, seed: Option<u64>) {
+        Session::reset(self, seed)
+    }
+    #[inline]
+    fn step(&mut self, actions: &[Action], failed: &mut [bool]) -> bool {
+        Session::step(self, actions, failed)
+    }
+    #[inline]
+    fn act(&mut self, action: Action) -> Option<(usize, bool, bool)> {
+        Session::act(self, action).map(|t| (t.module, t.failed, t.step_ended))
+    }
+    fn rewards(&self) -> &[f64] {
+        Session::rewards(self)
+    }
+    fn is_over(&self) -> bool {
+        Session::is_over(self)
+    }
+    fn at_step_start(&self) -> bool {
+        Session::at_step_start(self)
+    }
+    fn current(&self) -> Option<usize> {
+        Session::current(self)
+    }
+    #[inline]
+    fn write_observation(&self, module: usize, out: &mut [u8]) {
+        Session::write_observation(self, module, out)
+    }
+    #[inline]
+    fn write_mask(&mut self, module: usize, out: &mut [u8]) {
+        Session::write_mask(self, module, out)
     }
 }

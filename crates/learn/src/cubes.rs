@@ -144,6 +144,23 @@ impl CubePolicy {
         self.visited.clear();
     }
 
+    /// The action a uniform number `u` in `[0, 1)` draws for `o`, as the
+    /// learners and test runs draw it (a mirrored policy's image
+    /// observations draw in their canonical row, the action mirrored back).
+    pub fn draw(&self, o: u32, u: f64) -> Action {
+        let m = mirror_observation(o);
+        if self.mirror && m < o {
+            return self.draw_row(m, u).mirrored();
+        }
+        self.draw_row(o, u)
+    }
+
+    fn draw_row(&self, o: u32, u: f64) -> Action {
+        let theta = self.index.get(&o).map_or([0.0; A], |&i| self.rows[i].theta);
+        let (_, cum) = boltzmann(&theta, self.beta);
+        Action::from_index(cum.iter().map(|&c| (u >= c) as usize).sum()).expect("one of 19")
+    }
+
     /// The most probable action of `o` (the first of the most probable).
     pub fn greedy(&self, o: u32) -> Action {
         let theta = self.theta(o);

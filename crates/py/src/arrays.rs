@@ -39,6 +39,30 @@ fn integers(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<i64>> {
 
 /// `n` actions (0..9) into `out`.
 pub fn actions_from(obj: &Bound<'_, PyAny>, n: usize, out: &mut Vec<Action>) -> PyResult<()> {
+    read_actions(obj, n, out, Action::from_index, SQUARE_ACTIONS)
+}
+
+/// `n` 3D actions (0..19) into `out`.
+pub fn cube_actions_from(
+    obj: &Bound<'_, PyAny>,
+    n: usize,
+    out: &mut Vec<srmr_cubes::Action>,
+) -> PyResult<()> {
+    read_actions(obj, n, out, srmr_cubes::Action::from_index, CUBE_ACTIONS)
+}
+
+/// What the actions of each model are, for errors.
+pub const SQUARE_ACTIONS: &str = "0 = NOP, 1..8 = N, NE, E, SE, S, SW, W, NW";
+pub const CUBE_ACTIONS: &str =
+    "0 = NOP, 1..18 = E, W, N, S, U, D, EN, ES, WN, WS, EU, ED, WU, WD, NU, ND, SU, SD";
+
+fn read_actions<A>(
+    obj: &Bound<'_, PyAny>,
+    n: usize,
+    out: &mut Vec<A>,
+    from_index: fn(usize) -> Option<A>,
+    names: &str,
+) -> PyResult<()> {
     let values = integers(obj, "actions")?;
     if values.len() != n {
         return Err(PyValueError::new_err(format!(
@@ -50,11 +74,9 @@ pub fn actions_from(obj: &Bound<'_, PyAny>, n: usize, out: &mut Vec<Action>) -> 
     for (i, &v) in values.iter().enumerate() {
         let a = usize::try_from(v)
             .ok()
-            .and_then(Action::from_index)
+            .and_then(from_index)
             .ok_or_else(|| {
-                PyValueError::new_err(format!(
-                "actions[{i}] = {v} is not an action (0 = NOP, 1..8 = N, NE, E, SE, S, SW, W, NW)"
-            ))
+                PyValueError::new_err(format!("actions[{i}] = {v} is not an action ({names})"))
             })?;
         out.push(a);
     }
@@ -135,4 +157,13 @@ pub fn observations_from(obj: &Bound<'_, PyAny>, bits: usize) -> PyResult<Vec<us
 pub fn cells_array<'py>(py: Python<'py>, cells: &[Cell]) -> PyResult<Bound<'py, PyArray2<i32>>> {
     let flat: Vec<i32> = cells.iter().flat_map(|c| [c.x, c.y]).collect();
     PyArray1::from_vec(py, flat).reshape([cells.len(), 2])
+}
+
+/// 3D cells as an `[n, 3]` int32 array of `[x, y, z]` rows.
+pub fn cube_cells_array<'py>(
+    py: Python<'py>,
+    cells: &[srmr_cubes::Cell],
+) -> PyResult<Bound<'py, PyArray2<i32>>> {
+    let flat: Vec<i32> = cells.iter().flat_map(|c| [c.x, c.y, c.z]).collect();
+    PyArray1::from_vec(py, flat).reshape([cells.len(), 3])
 }

@@ -2,13 +2,63 @@
 //! arrays allocated once and returned by every call (the core of
 //! `srmr.VecEnv`).
 
-use crate::arrays::actions_from;
+use crate::arrays::{actions_from, cube_actions_from};
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use srmr_env::Outputs;
+use srmr_env::{AnyConfig, CubeSession, Outputs};
 use srmr_lattice::Action;
+
+/// The robots of either model.
+enum Robots {
+    Squares(srmr_env::Batch),
+    Cubes(srmr_env::Batch<CubeSession>),
+}
+
+/// `$body` with `$b` the batch of either model.
+macro_rules! each {
+    ($robots:expr, $b:ident => $body:expr) => {
+        match $robots {
+            Robots::Squares($b) => $body,
+            Robots::Cubes($b) => $body,
+        }
+    };
+}
+
+impl Robots {
+    fn len(&self) -> usize {
+        each!(self, b => b.len())
+    }
+
+    fn modules(&self) -> usize {
+        match self {
+            Robots::Squares(b) => b.config().modules(),
+            Robots::Cubes(b) => b.config().modules(),
+        }
+    }
+
+    fn bits(&self) -> usize {
+        match self {
+            Robots::Squares(b) => b.config().observation_bits(),
+            Robots::Cubes(b) => b.config().observation_bits(),
+        }
+    }
+
+    fn steps(&self) -> usize {
+        match self {
+            Robots::Squares(b) => b.config().steps,
+            Robots::Cubes(b) => b.config().steps,
+        }
+    }
+
+    fn actions(&self) -> usize {
+        match self {
+            Robots::Squares(_) => 9,
+            Robots::Cubes(_) => srmr_cubes::Action::COUNT,
+        }
+    }
+}
 
 /// Module rows of a batch at most (2^24): its arrays take about 50 bytes a
 /// row, so under 1 GiB.
@@ -16,7 +66,7 @@ const MAX_ROWS: usize = 1 << 24;
 
 #[pyclass(module = "srmr._srmr")]
 pub struct Batch {
-    inner: srmr_env::Batch,
+    inner: Robots,
     /// Turn mode: one module of each robot per call.
     turns: bool,
     obs: Py<PyArray2<u8>>,
@@ -29,6 +79,7 @@ pub struct Batch {
     agent: Py<PyArray1<u32>>,
     sampled: Py<PyArray1<u8>>,
     actions: Vec<Action>,
+    cube_actions: Vec<srmr_cubes::Action>,
 }
 
 /// The arrays a call returns: obs, mask, reward, terminated, truncated,
@@ -51,7 +102,7 @@ impl Batch {
         if self.turns {
             e
         } else {
-            e * self.inner.config().modules()
+            e * self.inner.modules()
         }
     }
 
@@ -85,7 +136,10 @@ impl Batch {
             return Err(PyValueError::new_err("num_envs must be at least 1"));
         }
         let config = crate::config::env_config(config)?;
-        let (m, k) = (config.modules(), config.observation_bits());
+        let (m, k, a) = match &config {
+            AnyConfig::Squares(c) => (c.modules(), c.observation_bits(), 9),
+            AnyConfig::Cubes(c) => (c.modules(), c.observation_bits(), 19),
+        };
         let cells = num_envs
             .checked_mul(m)
             .filter(|&c| c <= MAX_ROWS)
@@ -94,14 +148,24 @@ impl Batch {
                     "{num_envs} robots of {m} modules pass srmr's limit of {MAX_ROWS} module rows a batch (about 50 bytes each)"
                 ))
             })?;
-        let inner = srmr_env::Batch::new(config, num_envs, seed, threads)
-            .map_err(|e| PyRuntimeError::new_err(format!("cannot start threads: {e}")))?;
+        let threads_error = |e: &dyn std::fmt::Display| {
+            PyRuntimeError::new_err(format!("cannot start threads: {e}"))
+        };
+        let inner = match config {
+            AnyConfig::Squares(c) => Robots::Squares(
+                srmr_env::Batch::new(c, num_envs, seed, threads).map_err(|e| threads_error(&e))?,
+            ),
+            AnyConfig::Cubes(c) => Robots::Cubes(
+                srmr_env::Batch::cubes(c, num_envs, seed, threads)
+                    .map_err(|e| threads_error(&e))?,
+            ),
+        };
         let rows = if turns { num_envs } else { cells };
         let mut batch = Batch {
             inner,
             turns,
             obs: PyArray2::zeros(py, [rows, k], false).unbind(),
-            mask: PyArray2::zeros(py, [rows, 9], false).unbind(),
+            mask: PyArray2::zeros(py, [rows, a], false).unbind(),
             reward: PyArray1::zeros(py, cells, false).unbind(),
             terminated: PyArray1::from_vec(py, vec![false; rows]).unbind(),
             truncated: PyArray1::from_vec(py, vec![false; rows]).unbind(),
@@ -109,7 +173,8 @@ impl Batch {
             final_obs: PyArray2::zeros(py, [rows, k], false).unbind(),
             agent: PyArray1::zeros(py, num_envs, false).unbind(),
             sampled: PyArray1::zeros(py, rows, false).unbind(),
-            actions: Vec::with_capacity(rows),
+            actions: Vec::new(),
+            cube_actions: Vec::new(),
         };
         batch.reset(py, None)?;
         Ok(batch)
@@ -122,17 +187,23 @@ impl Batch {
 
     #[getter]
     fn modules(&self) -> usize {
-        self.inner.config().modules()
+        self.inner.modules()
     }
 
     #[getter]
     fn observation_bits(&self) -> usize {
-        self.inner.config().observation_bits()
+        self.inner.bits()
+    }
+
+    /// Actions of the model: 9, or 19 in 3D.
+    #[getter]
+    fn actions(&self) -> usize {
+        self.inner.actions()
     }
 
     #[getter]
     fn steps(&self) -> usize {
-        self.inner.config().steps
+        self.inner.steps()
     }
 
     #[getter]
@@ -154,19 +225,24 @@ impl Batch {
         let mut agent = agent.readwrite();
         let (o, k) = (obs.as_slice_mut()?, mask.as_slice_mut()?);
         let agent = agent.as_slice_mut()?;
-        let inner = &mut self.inner;
         let turns = self.turns;
-        let m = inner.config().modules();
-        let kb = inner.config().observation_bits();
+        let (m, kb, na) = (
+            self.inner.modules(),
+            self.inner.bits(),
+            self.inner.actions(),
+        );
+        let inner = &mut self.inner;
         py.detach(|| {
-            if turns {
-                let mut all_obs = vec![0; inner.len() * m * kb];
-                let mut all_mask = vec![0; inner.len() * m * 9];
-                inner.reset(seed, &mut all_obs, &mut all_mask);
-                inner.write_turns(agent, o, k);
-            } else {
-                inner.reset(seed, o, k);
-            }
+            each!(inner, inner => {
+                if turns {
+                    let mut all_obs = vec![0; inner.len() * m * kb];
+                    let mut all_mask = vec![0; inner.len() * m * na];
+                    inner.reset(seed, &mut all_obs, &mut all_mask);
+                    inner.write_turns(agent, o, k);
+                } else {
+                    inner.reset(seed, o, k);
+                }
+            })
         });
         for a in [&self.terminated, &self.truncated, &self.failed] {
             a.bind(py).readwrite().as_slice_mut()?.fill(false);
@@ -183,7 +259,10 @@ impl Batch {
         actions: &Bound<'py, PyAny>,
     ) -> PyResult<Returned<'py>> {
         let rows = self.rows();
-        actions_from(actions, rows, &mut self.actions)?;
+        match self.inner {
+            Robots::Squares(_) => actions_from(actions, rows, &mut self.actions)?,
+            Robots::Cubes(_) => cube_actions_from(actions, rows, &mut self.cube_actions)?,
+        }
         let arrays = self.returned(py);
         let (mut obs, mut mask, mut reward) = (
             arrays.0.readwrite(),
@@ -206,13 +285,13 @@ impl Batch {
             final_obs: final_obs.as_slice_mut()?,
         };
         let agent = agent.as_slice_mut()?;
-        let (inner, actions, turns) = (&mut self.inner, &self.actions, self.turns);
-        py.detach(|| {
-            if turns {
-                inner.turn(actions, agent, out);
-            } else {
-                inner.step(actions, out);
-            }
+        let turns = self.turns;
+        let (inner, squares, cubes) = (&mut self.inner, &self.actions, &self.cube_actions);
+        py.detach(|| match inner {
+            Robots::Squares(b) if turns => b.turn(squares, agent, out),
+            Robots::Squares(b) => b.step(squares, out),
+            Robots::Cubes(b) if turns => b.turn(cubes, agent, out),
+            Robots::Cubes(b) => b.step(cubes, out),
         });
         drop((obs, mask, reward, terminated, truncated, failed, final_obs));
         Ok(arrays)
@@ -227,19 +306,28 @@ impl Batch {
             let mut out = sampled.readwrite();
             let (mask, out) = (mask.as_slice()?, out.as_slice_mut()?);
             let inner = &mut self.inner;
-            py.detach(|| inner.sample_actions(mask, out));
+            py.detach(|| each!(inner, b => b.sample_actions(mask, out)));
         }
         Ok(sampled)
     }
 
-    /// Module cells of robot `e`, `[x, y]` rows.
+    /// Module cells of robot `e`, `[x, y]` rows (`[x, y, z]` in 3D).
     fn cells<'py>(&self, py: Python<'py>, e: usize) -> PyResult<Bound<'py, PyArray2<i32>>> {
-        let s = self.inner.sessions().get(e).ok_or_else(|| {
+        let missing = || {
             PyValueError::new_err(format!(
                 "robot {e} is not in the batch (0..{})",
                 self.inner.len()
             ))
-        })?;
-        crate::arrays::cells_array(py, s.robot().cells())
+        };
+        match &self.inner {
+            Robots::Squares(b) => {
+                let s = b.sessions().get(e).ok_or_else(missing)?;
+                crate::arrays::cells_array(py, s.robot().cells())
+            }
+            Robots::Cubes(b) => {
+                let s = b.sessions().get(e).ok_or_else(missing)?;
+                crate::arrays::cube_cells_array(py, s.robot().cells())
+            }
+        }
     }
 }

@@ -4,7 +4,7 @@
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
-use srmr_env::{EnvConfig, ENV_KEYS, LEARN_KEYS};
+use srmr_env::{AnyConfig, CUBE_KEYS, ENV_KEYS, LEARN_KEYS};
 use srmr_lattice::{KeyError, TaskSpec, Terrain};
 use srmr_learn::{complete_schedules, LearnConfig};
 
@@ -109,20 +109,20 @@ fn config_table(d: &Bound<'_, PyDict>) -> PyResult<toml::Table> {
     Ok(table)
 }
 
-/// An environment's config from its keywords.
-pub fn env_config(d: &Bound<'_, PyDict>) -> PyResult<EnvConfig> {
+/// An environment's config from its keywords: 2D, or 3D with `dimensions=3`.
+pub fn env_config(d: &Bound<'_, PyDict>) -> PyResult<AnyConfig> {
     let table = config_table(d)?;
-    if let Some(key) = table
-        .keys()
-        .find(|k| !LEARN_KEYS.contains(&k.as_str()) && !ENV_KEYS.contains(&k.as_str()))
-    {
+    let known =
+        |k: &str| LEARN_KEYS.contains(&k) || ENV_KEYS.contains(&k) || CUBE_KEYS.contains(&k);
+    if let Some(key) = table.keys().find(|k| !known(k)) {
         return Err(PyTypeError::new_err(format!(
-            "unexpected keyword argument '{key}' (an environment takes {}, {}, max_cycles, render_mode)",
+            "unexpected keyword argument '{key}' (an environment takes {}, {}, {}, max_cycles, render_mode)",
             LEARN_KEYS.join(", "),
-            ENV_KEYS.join(", ")
+            ENV_KEYS.join(", "),
+            CUBE_KEYS.join(", ")
         )));
     }
-    EnvConfig::from_table(table).map_err(value_error)
+    AnyConfig::from_table(table).map_err(value_error)
 }
 
 /// A learning config from a dict of `srmr train` config keys, over the
@@ -144,8 +144,34 @@ pub fn learn_config(d: &Bound<'_, PyDict>, file: Option<(&str, &str)>) -> PyResu
         }
         None => LearnConfig::default(),
     };
+    let mut table = config_table(d)?;
+    // `dimensions` and `mirror` first, and set directly: a config leaves
+    // them out at their defaults, so `with` would not know them.
+    let dimensions = table.remove("dimensions");
+    let mirror = table.remove("mirror");
+    if dimensions.is_some() || mirror.is_some() {
+        match dimensions {
+            None => {}
+            Some(toml::Value::Integer(d @ (2 | 3))) => config.dimensions = d as u8,
+            Some(v) => {
+                return Err(PyValueError::new_err(format!(
+                    "dimensions: must be 2 or 3, not {v}"
+                )))
+            }
+        }
+        match mirror {
+            None => {}
+            Some(toml::Value::Boolean(b)) => config.mirror = b,
+            Some(v) => {
+                return Err(PyValueError::new_err(format!(
+                    "mirror: expected true or false, not {v}"
+                )))
+            }
+        }
+        config = config.resolve().map_err(value_error)?;
+    }
     // Key by key, so that an error names its key.
-    for (key, value) in config_table(d)? {
+    for (key, value) in table {
         config = config.with(&key, &value).map_err(value_error)?;
     }
     Ok(config)

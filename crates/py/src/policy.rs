@@ -1,5 +1,5 @@
-//! `_srmr.Policy` (a policy file: its policies and the config and seed that
-//! learned them) and `_srmr.train`.
+//! `_srmr.Policy` (a policy file, 2D or 3D: its policies and the config
+//! and seed that learned them) and `_srmr.train`.
 
 use crate::arrays::{modules_from, observations_from};
 use numpy::{
@@ -8,21 +8,114 @@ use numpy::{
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use srmr_learn::{test_policies, train as learn, PolicyFile, Representation};
+use srmr_learn::{
+    test_cube_runs, test_policies, train as learn, train_cubes, CubePolicy, CubePolicyFile,
+    PolicyFile, Representation, TestRun,
+};
 use std::io::Write;
 
 #[pyclass(module = "srmr._srmr")]
 #[derive(Clone)]
 pub struct Policy {
-    file: PolicyFile,
+    file: Kind,
+}
+
+/// A 2D policy file, or a 3D one with its policies ready to act.
+#[derive(Clone)]
+enum Kind {
+    Squares(PolicyFile),
+    Cubes(CubePolicyFile, Vec<CubePolicy>),
+}
+
+/// A message for what 3D policies do not do yet.
+fn not_3d(what: &str) -> PyErr {
+    PyValueError::new_err(format!("{what}: 2D policies only, so far (this one is 3D)"))
 }
 
 impl Policy {
+    fn squares(file: PolicyFile) -> Policy {
+        Policy {
+            file: Kind::Squares(file),
+        }
+    }
+
+    fn cubes(file: CubePolicyFile) -> Policy {
+        let policies = file.policies();
+        Policy {
+            file: Kind::Cubes(file, policies),
+        }
+    }
+
+    /// Reads policy-file JSON of either model (a 3D file's config says
+    /// `dimensions = 3`).
+    fn parse(text: &str, name: &str) -> PyResult<Policy> {
+        let is_3d = serde_json::from_str::<serde_json::Value>(text)
+            .is_ok_and(|v| v["config"]["dimensions"] == 3);
+        if !is_3d {
+            return PolicyFile::parse(text, name)
+                .map(Policy::squares)
+                .map_err(|e| PyValueError::new_err(e.to_string()));
+        }
+        let file: CubePolicyFile = serde_json::from_str(text)
+            .map_err(|e| PyValueError::new_err(format!("{name}: not a 3D policy file: {e}")))?;
+        file.check()
+            .map_err(|e| PyValueError::new_err(format!("{name}: {e}")))?;
+        Ok(Policy::cubes(file))
+    }
+
+    /// Policies in the file.
+    fn count(&self) -> usize {
+        match &self.file {
+            Kind::Squares(f) => f.policies.len(),
+            Kind::Cubes(_, p) => p.len(),
+        }
+    }
+
+    fn config(&self) -> &srmr_learn::LearnConfig {
+        match &self.file {
+            Kind::Squares(f) => &f.config,
+            Kind::Cubes(f, _) => &f.config,
+        }
+    }
+
+    fn text(&self) -> String {
+        match &self.file {
+            Kind::Squares(f) => f.to_json(),
+            Kind::Cubes(f, _) => f.to_json(),
+        }
+    }
+
+    /// Actions of the model: 9, or 19 in 3D.
+    fn actions(&self) -> usize {
+        match &self.file {
+            Kind::Squares(_) => 9,
+            Kind::Cubes(..) => srmr_cubes::Action::COUNT,
+        }
+    }
+
+    /// `f(policy k, observation)` for every row, as action indices or
+    /// probabilities.
+    fn per_row<T>(
+        &self,
+        rows: &[usize],
+        owners: &[usize],
+        squares: impl Fn(&srmr_learn::Policy, usize) -> T,
+        cubes: impl Fn(&CubePolicy, u32) -> T,
+    ) -> Vec<T> {
+        rows.iter()
+            .zip(owners)
+            .map(|(&o, &k)| match &self.file {
+                Kind::Squares(f) => squares(&f.policies[k], o),
+                Kind::Cubes(_, p) => cubes(&p[k], o as u32),
+            })
+            .collect()
+    }
+
     /// Which policy acts for each observation row: the one shared policy,
     /// or (distributed) `modules[r]`'s, by default row `r mod M`, the layout
     /// of a robot's modules (and of `VecEnv` rows).
     fn owners(&self, rows: usize, modules: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<usize>> {
-        let m = self.file.policies.len();
+        let m = self.count();
         match modules {
             Some(obj) if m > 1 => {
                 if let Ok(k) = obj.extract::<usize>() {
@@ -44,26 +137,28 @@ impl Policy {
     }
 
     fn bits(&self) -> usize {
-        self.file.policies[0].space.size().trailing_zeros() as usize
+        match &self.file {
+            Kind::Squares(f) => f.policies[0].space.size().trailing_zeros() as usize,
+            Kind::Cubes(..) => 18,
+        }
     }
 }
 
 #[pymethods]
 impl Policy {
-    /// Reads a policy file written by `srmr train` (or `Policy.save`).
+    /// Reads a policy file written by `srmr train` (or `Policy.save`),
+    /// 2D or 3D (`srmr train --dimensions 3`).
     #[staticmethod]
     fn load(path: std::path::PathBuf) -> PyResult<Policy> {
-        PolicyFile::read(&path)
-            .map(|file| Policy { file })
-            .map_err(|e| PyValueError::new_err(e.to_string()))
+        let text = srmr_lattice::InputError::read(&path, srmr_lattice::limits::MAX_JSON_BYTES)
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Policy::parse(&text, &path.display().to_string())
     }
 
     /// Parses policy-file JSON.
     #[staticmethod]
     fn from_json(text: &str) -> PyResult<Policy> {
-        PolicyFile::parse(text, "<json>")
-            .map(|file| Policy { file })
-            .map_err(|e| PyValueError::new_err(e.to_string()))
+        Policy::parse(text, "<json>")
     }
 
     /// A tabular policy from parameters learned elsewhere: `theta`
@@ -80,6 +175,9 @@ impl Policy {
         seed: u64,
     ) -> PyResult<Policy> {
         let config = crate::config::learn_config(config, None)?;
+        if config.dimensions == 3 {
+            return Err(not_3d("from_theta"));
+        }
         let space = config.space();
         let shape = theta.shape().to_vec();
         let distributed = config.mode == srmr_learn::Mode::Distributed;
@@ -112,11 +210,11 @@ impl Policy {
             .collect();
         let file = PolicyFile::new(config, seed, policies);
         file.check().map_err(PyValueError::new_err)?;
-        Ok(Policy { file })
+        Ok(Policy::squares(file))
     }
 
     fn to_json(&self) -> String {
-        self.file.to_json()
+        self.text()
     }
 
     /// Writes the policy file (whole or not at all), as `srmr train --out` does.
@@ -127,7 +225,7 @@ impl Policy {
         };
         let os = |e: std::io::Error| PyOSError::new_err(format!("{}: {e}", path.display()));
         let mut temp = tempfile::NamedTempFile::new_in(&dir).map_err(os)?;
-        temp.write_all(self.file.to_json().as_bytes()).map_err(os)?;
+        temp.write_all(self.text().as_bytes()).map_err(os)?;
         temp.persist(&path).map_err(|e| os(e.error))?;
         Ok(())
     }
@@ -141,46 +239,67 @@ impl Policy {
     /// One policy per module (distributed) or one shared.
     #[getter]
     fn distributed(&self) -> bool {
-        self.file.policies.len() > 1
+        self.count() > 1
     }
 
     /// Policies in the file: 1, or one per module.
+    #[getter(count)]
+    fn policy_count(&self) -> usize {
+        self.count()
+    }
+
+    /// 2 or 3.
     #[getter]
-    fn count(&self) -> usize {
-        self.file.policies.len()
+    fn dimensions(&self) -> u8 {
+        self.config().dimensions
+    }
+
+    /// Actions of the model: 9, or 19 in 3D.
+    #[getter(actions)]
+    fn action_count(&self) -> usize {
+        self.actions()
     }
 
     #[getter]
     fn seed(&self) -> u64 {
-        self.file.seed
+        match &self.file {
+            Kind::Squares(f) => f.seed,
+            Kind::Cubes(f, _) => f.seed,
+        }
     }
 
     #[getter]
     fn tabular(&self) -> bool {
-        matches!(
-            self.file.policies[0].representation,
-            Representation::Tabular
-        )
+        match &self.file {
+            Kind::Squares(f) => matches!(f.policies[0].representation, Representation::Tabular),
+            Kind::Cubes(..) => true,
+        }
     }
 
     /// The config that learned it, as JSON.
     fn config_json(&self) -> String {
-        serde_json::to_string(&self.file.config).expect("a config serializes")
+        serde_json::to_string(self.config()).expect("a config serializes")
     }
 
     /// The parameters of policy `k`, `[rows, 9]`.
     #[pyo3(signature = (k=0))]
     fn theta<'py>(&self, py: Python<'py>, k: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let p = self.file.policies.get(k).ok_or_else(|| {
+        let Kind::Squares(file) = &self.file else {
+            return Err(not_3d(
+                "theta (a 3D policy keeps rows only for the observations met)",
+            ));
+        };
+        let p = file.policies.get(k).ok_or_else(|| {
             PyValueError::new_err(format!(
                 "policy {k} is not in the file (0..{})",
-                self.file.policies.len()
+                file.policies.len()
             ))
         })?;
         PyArray1::from_slice(py, &p.theta).reshape([p.theta.len() / 9, 9])
     }
 
-    /// `pi(a | o)` for observation bits `obs` (`[k]` or `[N, k]`): `[N, 9]`.
+    /// `pi(a | o)` for observation bits `obs` (`[k]` or `[N, k]`): `[N, 9]`
+    /// (`[N, 19]` in 3D).
     #[pyo3(signature = (obs, modules=None))]
     fn probabilities<'py>(
         &self,
@@ -190,12 +309,15 @@ impl Policy {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let rows = observations_from(obs, self.bits())?;
         let owners = self.owners(rows.len(), modules)?;
-        let flat: Vec<f64> = rows
-            .iter()
-            .zip(&owners)
-            .flat_map(|(&o, &k)| self.file.policies[k].probabilities(o))
-            .collect();
-        PyArray1::from_vec(py, flat).reshape([rows.len(), 9])
+        let flat: Vec<f64> = self
+            .per_row(
+                &rows,
+                &owners,
+                |p, o| p.probabilities(o).to_vec(),
+                |p, o| p.probabilities(o).to_vec(),
+            )
+            .concat();
+        PyArray1::from_vec(py, flat).reshape([rows.len(), self.actions()])
     }
 
     /// Actions drawn with the uniform numbers `u` (one per observation), as
@@ -225,7 +347,10 @@ impl Policy {
             .iter()
             .zip(&owners)
             .zip(u)
-            .map(|((&o, &k), &u)| self.file.policies[k].draw(o, u).index() as i64)
+            .map(|((&o, &k), &u)| match &self.file {
+                Kind::Squares(f) => f.policies[k].draw(o, u).index() as i64,
+                Kind::Cubes(_, p) => p[k].draw(o as u32, u).index() as i64,
+            })
             .collect();
         Ok(PyArray1::from_vec(py, actions))
     }
@@ -240,30 +365,52 @@ impl Policy {
     ) -> PyResult<Bound<'py, PyArray1<i64>>> {
         let rows = observations_from(obs, self.bits())?;
         let owners = self.owners(rows.len(), modules)?;
-        let actions = rows
-            .iter()
-            .zip(&owners)
-            .map(|(&o, &k)| self.file.policies[k].greedy(o).index() as i64)
-            .collect();
+        let actions = self.per_row(
+            &rows,
+            &owners,
+            |p, o| p.greedy(o).index() as i64,
+            |p, o| p.greedy(o).index() as i64,
+        );
         Ok(PyArray1::from_vec(py, actions))
     }
 
     /// Whether the environment keywords give the observation space this
     /// policy reads (else a `ValueError` saying how they differ).
     fn check_space(&self, config: &Bound<'_, PyDict>) -> PyResult<()> {
-        let env = crate::config::env_config(config)?;
-        let mine = self.file.policies[0].space;
-        if env.space != mine {
-            return Err(PyValueError::new_err(format!(
-                "the policy observes {:?} but the environment gives {:?}",
-                mine, env.space
-            )));
-        }
-        if self.file.policies.len() > 1 && self.file.policies.len() != env.modules() {
-            return Err(PyValueError::new_err(format!(
-                "the policy is distributed over {} modules but the environment's robot has {}",
-                self.file.policies.len(),
+        let modules = match (&self.file, crate::config::env_config(config)?) {
+            (Kind::Squares(file), srmr_env::AnyConfig::Squares(env)) => {
+                let mine = file.policies[0].space;
+                if env.space != mine {
+                    return Err(PyValueError::new_err(format!(
+                        "the policy observes {:?} but the environment gives {:?}",
+                        mine, env.space
+                    )));
+                }
                 env.modules()
+            }
+            (Kind::Cubes(..), srmr_env::AnyConfig::Cubes(env)) => {
+                if env.corners {
+                    return Err(PyValueError::new_err(
+                        "the policy observes 18 bits but the environment gives 26 (corners=True)",
+                    ));
+                }
+                env.modules()
+            }
+            (Kind::Squares(_), _) => {
+                return Err(PyValueError::new_err(
+                    "the policy is 2D but the environment is 3D (dimensions=3)",
+                ))
+            }
+            (Kind::Cubes(..), _) => {
+                return Err(PyValueError::new_err(
+                    "the policy is 3D but the environment is 2D: give dimensions=3",
+                ))
+            }
+        };
+        if self.count() > 1 && self.count() != modules {
+            return Err(PyValueError::new_err(format!(
+                "the policy is distributed over {} modules but the environment's robot has {modules}",
+                self.count(),
             )));
         }
         Ok(())
@@ -279,7 +426,7 @@ impl Policy {
         runs: Option<u64>,
         seed: u64,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let mut protocol = self.file.config.test;
+        let mut protocol = self.config().test;
         if let Some(runs) = runs {
             if runs == 0 || runs > srmr_learn::MAX_RUNS {
                 return Err(PyValueError::new_err(format!(
@@ -289,9 +436,17 @@ impl Policy {
             }
             protocol.runs = runs;
         }
-        let world = self.file.config.world();
-        let policies = self.file.policies.clone();
-        let results = py.detach(|| test_policies(&policies, &world, &protocol, seed));
+        let results: Vec<TestRun> = match &self.file {
+            Kind::Squares(file) => {
+                let world = file.config.world();
+                let policies = file.policies.clone();
+                py.detach(|| test_policies(&policies, &world, &protocol, seed))
+            }
+            Kind::Cubes(file, policies) => {
+                let modules = file.config.modules;
+                py.detach(|| test_cube_runs(Some(policies), modules, &protocol, seed))
+            }
+        };
         let d = PyDict::new(py);
         d.set_item(
             "reward",
@@ -316,15 +471,16 @@ impl Policy {
     }
 
     fn __repr__(&self) -> String {
-        let c = &self.file.config;
+        let c = self.config();
         format!(
-            "Policy({:?} {:?}, {} modules, {} policies, {} observation bits, seed {})",
+            "Policy({:?} {:?}, {}D, {} modules, {} policies, {} observation bits, seed {})",
             c.learner,
             c.mode,
+            c.dimensions,
             c.modules,
-            self.file.policies.len(),
+            self.count(),
             self.bits(),
-            self.file.seed
+            self.seed()
         )
     }
 }
@@ -344,6 +500,9 @@ pub fn train<'py>(
 ) -> PyResult<(Policy, Bound<'py, PyDict>)> {
     let file = file.as_ref().map(|(n, t)| (n.as_str(), t.as_str()));
     let config = crate::config::learn_config(config, file)?;
+    if config.dimensions == 3 {
+        return train_3d(py, config, seed, progress);
+    }
     let world = config.world();
     let total = config.total_episodes();
     let every = every.max(1);
@@ -388,5 +547,42 @@ pub fn train<'py>(
         PyArray1::from_vec(py, c.iter().map(|p| p.modules as u64).collect()),
     )?;
     let file = PolicyFile::new(config, seed, trained.policies);
-    Ok((Policy { file }, curve))
+    Ok((Policy::squares(file), curve))
+}
+
+/// A 3D trial (`srmr_learn::train_cubes`, as `srmr train --dimensions 3`);
+/// `progress` is called once, at the end (the 3D learner reports none).
+fn train_3d<'py>(
+    py: Python<'py>,
+    config: srmr_learn::LearnConfig,
+    seed: u64,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<(Policy, Bound<'py, PyDict>)> {
+    let trained = py.detach(|| train_cubes(&config, seed));
+    let total = config.total_episodes();
+    if let Some(f) = progress {
+        f.call1(py, (total, total))?;
+    }
+    let (alpha, beta) = (config.alpha(), config.beta());
+    let episodes = 0..trained.curve.len() as u64;
+    let curve = PyDict::new(py);
+    curve.set_item(
+        "episode",
+        PyArray1::from_vec(py, episodes.clone().collect()),
+    )?;
+    curve.set_item("reward", PyArray1::from_slice(py, &trained.curve))?;
+    curve.set_item(
+        "alpha",
+        PyArray1::from_vec(py, episodes.clone().map(|e| alpha.at(e)).collect()),
+    )?;
+    curve.set_item(
+        "beta",
+        PyArray1::from_vec(py, episodes.clone().map(|e| beta.at(e)).collect()),
+    )?;
+    curve.set_item(
+        "modules",
+        PyArray1::from_vec(py, episodes.map(|_| config.modules as u64).collect()),
+    )?;
+    let file = CubePolicyFile::new(config, seed, &trained.policies);
+    Ok((Policy::cubes(file), curve))
 }

@@ -6,6 +6,7 @@ use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
 use pyo3::exceptions::{PyIndexError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use srmr_env::AnyConfig;
 use srmr_lattice::Action;
 use std::sync::Arc;
 
@@ -18,6 +19,14 @@ pub struct Session {
 }
 
 impl Session {
+    pub fn of(config: srmr_env::EnvConfig, seed: u64) -> Session {
+        Session {
+            inner: srmr_env::Session::new(Arc::new(config), seed),
+            actions: Vec::new(),
+            camera: Default::default(),
+        }
+    }
+
     fn module(&self, module: usize) -> PyResult<usize> {
         let n = self.inner.robot().len();
         if module < n {
@@ -32,15 +41,27 @@ impl Session {
 
 #[pymethods]
 impl Session {
-    /// A session from environment keywords, seeded with `seed`.
+    /// A 2D session from environment keywords, seeded with `seed` (see
+    /// `session()` for either model).
     #[new]
     fn new(config: &Bound<'_, PyDict>, seed: u64) -> PyResult<Session> {
-        let config = crate::config::env_config(config)?;
-        Ok(Session {
-            inner: srmr_env::Session::new(Arc::new(config), seed),
-            actions: Vec::new(),
-            camera: Default::default(),
-        })
+        match crate::config::env_config(config)? {
+            AnyConfig::Squares(config) => Ok(Session::of(config, seed)),
+            AnyConfig::Cubes(_) => Err(PyValueError::new_err(
+                "dimensions=3: a 3D environment is a CubeSession (use session())",
+            )),
+        }
+    }
+
+    /// Actions of the model: 9.
+    #[getter]
+    fn actions(&self) -> usize {
+        9
+    }
+
+    #[getter]
+    fn dimensions(&self) -> usize {
+        2
     }
 
     #[pyo3(signature = (seed=None))]
@@ -202,4 +223,16 @@ impl Session {
     fn config_json(&self) -> String {
         serde_json::to_string(&self.inner.config().learn).expect("a config serializes")
     }
+}
+
+/// A session of either model from environment keywords (`dimensions`
+/// chooses): a `Session` or a `CubeSession`, with the same methods.
+#[pyfunction]
+pub fn session(py: Python<'_>, config: &Bound<'_, PyDict>, seed: u64) -> PyResult<Py<PyAny>> {
+    Ok(match crate::config::env_config(config)? {
+        AnyConfig::Squares(c) => Py::new(py, Session::of(c, seed))?.into_any(),
+        AnyConfig::Cubes(c) => {
+            Py::new(py, crate::cube_session::CubeSession::of(c, seed))?.into_any()
+        }
+    })
 }

@@ -1,0 +1,222 @@
+//! The environment of the 3D sliding-cube model (`docs/cubes.md`), and the
+//! `dimensions` key that chooses between the two models.
+
+use crate::config::{EnvConfig, MaskKind, RewardTiming, ENV_KEYS, LEARN_KEYS};
+use srmr_cubes::Robot;
+use srmr_lattice::{KeyError, TaskSpec, Terrain, TurnOrder};
+use srmr_learn::{LearnConfig, Mode};
+
+/// Keys of a 3D environment beyond the 2D ones.
+pub const CUBE_KEYS: [&str; 2] = ["dimensions", "corners"];
+
+/// The 2D keys a 3D environment refuses (the 3D observation is fixed).
+const SQUARE_ONLY: [&str; 3] = ["observation", "prescreen", "support"];
+
+fn bad(key: &str, problem: impl Into<String>) -> KeyError {
+    KeyError {
+        key: key.to_string(),
+        problem: problem.into(),
+    }
+}
+
+/// A checked 3D environment: the start block on flat ground, rolling East.
+#[derive(Clone, Debug)]
+pub struct CubeConfig {
+    /// The start block of `modules` cubes (K5).
+    pub start: Robot,
+    /// Time steps of an episode, `T`. Default: 50.
+    pub steps: usize,
+    /// Default: shuffled.
+    pub order: TurnOrder,
+    /// Centralized: every module gets the mean East displacement;
+    /// distributed: its own. Default: centralized.
+    pub mode: Mode,
+    /// Executable: NOP and the moves that would execute; allowed: all 19
+    /// (3D has no pre-screening). Default: executable.
+    pub mask: MaskKind,
+    pub rewards: RewardTiming,
+    /// 26-bit observations: the 18 of K4 and the 8 corners. Default: false.
+    pub corners: bool,
+    /// The learning config read (`dimensions = 3`), for policies.
+    pub learn: LearnConfig,
+}
+
+impl CubeConfig {
+    /// Reads the keys of [`LEARN_KEYS`], [`ENV_KEYS`] and [`CUBE_KEYS`];
+    /// `observation`, `prescreen` and `support` are 2D keys, and worlds
+    /// other than flat ground and tasks other than East are not 3D yet.
+    pub fn from_table(mut table: toml::Table) -> Result<CubeConfig, KeyError> {
+        table.remove("dimensions");
+        let mut own = |key: &str| table.remove(key);
+        let mask = match own("action_mask") {
+            Some(v) => v.try_into().map_err(|e: toml::de::Error| {
+                bad(
+                    "action_mask",
+                    format!("{} (expected executable or allowed)", e.message().trim()),
+                )
+            })?,
+            None => MaskKind::default(),
+        };
+        let rewards = match own("rewards") {
+            Some(v) => v.try_into().map_err(|e: toml::de::Error| {
+                bad(
+                    "rewards",
+                    format!("{} (expected step or episode)", e.message().trim()),
+                )
+            })?,
+            None => RewardTiming::default(),
+        };
+        let corners = match own("corners") {
+            Some(toml::Value::Boolean(b)) => b,
+            Some(v) => return Err(bad("corners", format!("expected true or false, not {v}"))),
+            None => false,
+        };
+        flat_east(own("world"), own("task"))?;
+        let mut learn = LearnConfig {
+            dimensions: 3,
+            ..LearnConfig::default()
+        };
+        for (key, value) in table {
+            if SQUARE_ONLY.contains(&key.as_str()) {
+                return Err(bad(
+                    &key,
+                    "a 2D key: a cube observes the 18 cells of its faces and edges (docs/cubes.md K4; corners = true for 26) and may take all 19 actions",
+                ));
+            }
+            if !LEARN_KEYS.contains(&key.as_str()) {
+                return Err(bad(
+                    &key,
+                    format!(
+                        "unknown key (expected one of {}, {}, {})",
+                        LEARN_KEYS.join(", "),
+                        ENV_KEYS.join(", "),
+                        CUBE_KEYS.join(", ")
+                    ),
+                ));
+            }
+            learn = learn.with(&key, &value)?;
+        }
+        let learn = learn.resolve()?;
+        let start = Robot::block(learn.modules).map_err(|e| bad("modules", e.to_string()))?;
+        Ok(CubeConfig {
+            start,
+            steps: learn.steps,
+            order: learn.order,
+            mode: learn.mode,
+            mask,
+            rewards,
+            corners,
+            learn,
+        })
+    }
+
+    pub fn modules(&self) -> usize {
+        self.start.len()
+    }
+
+    /// 18, or 26 with corners.
+    pub fn observation_bits(&self) -> usize {
+        if self.corners {
+            26
+        } else {
+            18
+        }
+    }
+}
+
+impl Default for CubeConfig {
+    /// 15 cubes (4×2×2, one missing), 50 steps, shuffled, centralized.
+    fn default() -> CubeConfig {
+        CubeConfig::from_table(toml::Table::new()).expect("the default 3D config")
+    }
+}
+
+/// Flat ground and the East task: what a 3D environment runs so far. This
+/// is where 3D worlds (shape files, obstacles) and tasks will be read.
+fn flat_east(world: Option<toml::Value>, task: Option<toml::Value>) -> Result<(), KeyError> {
+    if let Some(v) = world {
+        let flat = v.try_into::<Terrain>().is_ok_and(|t| t.is_flat());
+        if !flat {
+            return Err(bad(
+                "world",
+                "3D environments run on flat ground so far (3D worlds are not read yet)",
+            ));
+        }
+    }
+    if let Some(v) = task {
+        let east = v.try_into::<TaskSpec>().is_ok_and(|t| t.is_default());
+        if !east {
+            return Err(bad(
+                "task",
+                "3D environments reward rolling East so far (3D tasks are not read yet)",
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// An environment of either model, chosen by the `dimensions` key.
+#[derive(Clone, Debug)]
+pub enum AnyConfig {
+    /// `dimensions = 2` (the default): sliding squares.
+    Squares(EnvConfig),
+    /// `dimensions = 3`: sliding cubes.
+    Cubes(CubeConfig),
+}
+
+impl AnyConfig {
+    /// Reads a table as [`EnvConfig::from_table`] or, with `dimensions =
+    /// 3`, [`CubeConfig::from_table`].
+    pub fn from_table(mut table: toml::Table) -> Result<AnyConfig, KeyError> {
+        match table.get("dimensions") {
+            None => {}
+            Some(toml::Value::Integer(2)) => {
+                table.remove("dimensions");
+            }
+            Some(toml::Value::Integer(3)) => {
+                return CubeConfig::from_table(table).map(AnyConfig::Cubes)
+            }
+            Some(v) => return Err(bad("dimensions", format!("must be 2 or 3, not {v}"))),
+        }
+        if table.contains_key("corners") {
+            return Err(bad("corners", "a 3D key (dimensions = 3)"));
+        }
+        EnvConfig::from_table(table).map(AnyConfig::Squares)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn read(text: &str) -> Result<AnyConfig, KeyError> {
+        AnyConfig::from_table(text.parse().unwrap())
+    }
+
+    #[test]
+    fn dimensions_choose_the_model_and_bad_keys_are_named() {
+        assert!(matches!(read(""), Ok(AnyConfig::Squares(_))));
+        assert!(matches!(read("dimensions = 2"), Ok(AnyConfig::Squares(_))));
+        let Ok(AnyConfig::Cubes(c)) = read("dimensions = 3\nmodules = 8\ncorners = true") else {
+            panic!("a 3D config")
+        };
+        assert_eq!((c.modules(), c.observation_bits()), (8, 26));
+        assert_eq!(c.learn.dimensions, 3);
+        let key = |text: &str| read(text).unwrap_err().key;
+        assert_eq!(key("dimensions = 4"), "dimensions");
+        assert_eq!(key("dimensions = \"3\""), "dimensions");
+        assert_eq!(
+            key("dimensions = 3\nworld = { terrain = \"step\", height = 2 }"),
+            "world"
+        );
+        assert_eq!(
+            key("dimensions = 3\nobservation = \"extended\""),
+            "observation"
+        );
+        assert_eq!(key("dimensions = 3\nmodules = 0"), "modules");
+        assert_eq!(key("dimensions = 3\nbogus = 1"), "bogus");
+        assert_eq!(key("corners = true"), "corners");
+        let flat = read("dimensions = 3\nworld = { terrain = \"flat\" }");
+        assert!(flat.is_ok(), "{flat:?}");
+    }
+}
