@@ -182,6 +182,23 @@ def test_ansi_shows_layers_top_first():
     assert text.count("#") == 12 and "===" in text
 
 
+def test_rgb_array_is_a_growing_picture_of_the_cubes():
+    e = srmr.env(dimensions=3, modules=8, render_mode="rgb_array", max_cycles=6)
+    e.reset(seed=0)
+    first = e.render()
+    assert first.dtype == np.uint8 and first.ndim == 3 and first.shape[2] == 3
+    assert len(np.unique(first.reshape(-1, 3), axis=0)) > 3
+    rng = np.random.default_rng(0)
+    for agent in e.agent_iter():
+        obs, _, _, trunc, _ = e.last()
+        e.step(None if trunc else int(rng.choice(np.flatnonzero(obs["action_mask"]))))
+    last = e.render()
+    # The window covers the start and every position since: it only grows.
+    assert last.shape[0] >= first.shape[0] and last.shape[1] >= first.shape[1]
+    e.reset(seed=0)
+    assert (e.render() == first).all()
+
+
 def test_bad_input_is_a_clear_error():
     with pytest.raises(ValueError, match="dimensions: must be 2 or 3, not 4"):
         srmr.env(dimensions=4)

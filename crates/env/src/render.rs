@@ -2,7 +2,9 @@
 
 use crate::cube_session::CubeSession;
 use crate::session::Session;
-use srmr_draw::{frame_rgb, text_frames, DrawError, Frame, Scenery, Style};
+use srmr_draw::{
+    cube_frame_rgb, frame_rgb, text_frames, CubeFrame, DrawError, Frame, Scenery, Style,
+};
 use srmr_lattice::Cell;
 
 /// The robot now as `srmr play --show` prints a frame: `#` modules, `X`
@@ -77,6 +79,45 @@ impl Camera {
         self.seen = Some((lo, hi));
         let corners = Frame::new(frame.step, vec![lo, hi]);
         let (w, h, bytes) = frame_rgb(&[start, corners], &frame, &style)?;
+        Ok((h as usize, w as usize, bytes))
+    }
+}
+
+/// [`Camera`] in 3D: every picture's window covers the start block and
+/// every position drawn since (isometric, as `srmr play --gif` draws cubes).
+#[derive(Clone, Debug, Default)]
+pub struct CubeCamera {
+    /// Corners of the box around the start and every drawn frame.
+    seen: Option<([i32; 3], [i32; 3])>,
+}
+
+impl CubeCamera {
+    pub fn clear(&mut self) {
+        *self = CubeCamera::default();
+    }
+
+    /// The robot now: `(height, width, RGB bytes)`, rows top first.
+    pub fn rgb(&mut self, session: &CubeSession) -> Result<(usize, usize, Vec<u8>), DrawError> {
+        let cells =
+            |cs: &[srmr_cubes::Cell]| cs.iter().map(|c| [c.x, c.y, c.z]).collect::<Vec<_>>();
+        let frame = CubeFrame {
+            step: session.t(),
+            cells: cells(session.robot().cells()),
+        };
+        let start = cells(session.config().start.cells());
+        let (mut lo, mut hi) = self.seen.unwrap_or((start[0], start[0]));
+        for c in start.iter().chain(&frame.cells) {
+            for k in 0..3 {
+                lo[k] = lo[k].min(c[k]);
+                hi[k] = hi[k].max(c[k]);
+            }
+        }
+        self.seen = Some((lo, hi));
+        let window = CubeFrame {
+            step: frame.step,
+            cells: vec![lo, hi],
+        };
+        let (w, h, bytes) = cube_frame_rgb(&[window], &frame, &[], &Style::default())?;
         Ok((h as usize, w as usize, bytes))
     }
 }

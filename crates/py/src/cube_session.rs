@@ -3,8 +3,8 @@
 //! and `cube_episode`, srmr-cubes' own episode loop, to check them against.
 
 use crate::arrays::{cube_actions_from, cube_cells_array, CUBE_ACTIONS};
-use numpy::{PyArray1, PyArray2, PyArray3};
-use pyo3::exceptions::{PyIndexError, PyNotImplementedError, PyRuntimeError, PyValueError};
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods};
+use pyo3::exceptions::{PyIndexError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use srmr_cubes::{Action, Controller, Episode, Observer, Turn};
@@ -16,6 +16,7 @@ pub struct CubeSession {
     inner: srmr_env::CubeSession,
     /// Scratch for parallel steps.
     actions: Vec<Action>,
+    camera: srmr_env::render::CubeCamera,
 }
 
 impl CubeSession {
@@ -23,6 +24,7 @@ impl CubeSession {
         CubeSession {
             inner: srmr_env::CubeSession::new(Arc::new(config), seed),
             actions: Vec::new(),
+            camera: Default::default(),
         }
     }
 
@@ -67,6 +69,7 @@ impl CubeSession {
     #[pyo3(signature = (seed=None))]
     fn reset(&mut self, seed: Option<u64>) {
         self.inner.reset(seed);
+        self.camera.clear();
     }
 
     #[getter]
@@ -208,10 +211,14 @@ impl CubeSession {
         srmr_env::render::cube_ansi(&self.inner)
     }
 
-    fn render_rgb<'py>(&mut self, _py: Python<'py>) -> PyResult<Bound<'py, PyArray3<u8>>> {
-        Err(PyNotImplementedError::new_err(
-            "render_mode=\"rgb_array\" is not available in 3D yet (use \"ansi\")",
-        ))
+    /// The robot now in RGB (isometric), in a window covering the start
+    /// block and every position rendered since.
+    fn render_rgb<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyArray3<u8>>> {
+        let (h, w, bytes) = self
+            .camera
+            .rgb(&self.inner)
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        PyArray1::from_vec(py, bytes).reshape([h, w, 3])
     }
 
     /// The environment's learning config (`dimensions = 3`) as JSON.
