@@ -179,9 +179,7 @@ impl<S: Model> Batch<S> {
         }
     }
 
-    /// Resets every robot (robot `e` to `seed + e` when seeded) and writes
-    /// the first observations and masks, every module's (`E * M` rows).
-    pub fn reset(&mut self, seed: Option<u64>, obs: &mut [u8], mask: &mut [u8]) {
+    fn reset_any(&mut self, seed: Option<u64>, obs: &mut [u8], mask: &mut [u8]) {
         if let Some(seed) = seed {
             self.seed_samplers(seed);
         }
@@ -196,10 +194,7 @@ impl<S: Model> Batch<S> {
         });
     }
 
-    /// One time step of every robot: `actions[e * M + i]` is module `i` of
-    /// robot `e`'s ([`Session::step`]). Robots whose episode ends are reset
-    /// at once (Gymnasium's same-step autoreset).
-    pub fn step(&mut self, actions: &[S::Action], out: Outputs<'_>) {
+    fn step_any(&mut self, actions: &[S::Action], out: Outputs<'_>) {
         let (m, k) = (S::modules_of(&self.config), S::bits_of(&self.config));
         let items: Vec<_> = out
             .split(m, m, k, S::ACTIONS)
@@ -222,11 +217,7 @@ impl<S: Model> Batch<S> {
         });
     }
 
-    /// One turn of every robot: `actions[e]` is taken by robot `e`'s current
-    /// module ([`Session::act`]); then `obs`/`mask` row `e` are its next
-    /// module's and `agent[e]` that module. Rewards (per module, `E * M`)
-    /// are paid when a step ends; a robot whose episode ends is reset.
-    pub fn turn(&mut self, actions: &[S::Action], agent: &mut [u32], out: Outputs<'_>) {
+    fn turn_any(&mut self, actions: &[S::Action], agent: &mut [u32], out: Outputs<'_>) {
         let (m, k) = (S::modules_of(&self.config), S::bits_of(&self.config));
         let items: Vec<_> = out
             .split(1, m, k, S::ACTIONS)
@@ -260,9 +251,7 @@ impl<S: Model> Batch<S> {
         });
     }
 
-    /// Writes turn mode's first rows: each robot's current module, its
-    /// observation and mask.
-    pub fn write_turns(&mut self, agent: &mut [u32], obs: &mut [u8], mask: &mut [u8]) {
+    fn write_turns_any(&mut self, agent: &mut [u32], obs: &mut [u8], mask: &mut [u8]) {
         let k = S::bits_of(&self.config);
         for (e, s) in self.sessions.iter_mut().enumerate() {
             let next = s.current().expect("a reset session has a turn");
@@ -272,10 +261,7 @@ impl<S: Model> Batch<S> {
         }
     }
 
-    /// A uniformly random legal action among each row's mask (`mask`, a
-    /// byte per action a row, as written by the last call), from each robot's own
-    /// sampler. Sequential: a row is a few nanoseconds.
-    pub fn sample_actions(&mut self, mask: &[u8], actions: &mut [u8]) {
+    fn sample_any(&mut self, mask: &[u8], actions: &mut [u8]) {
         let rows = actions.len() / self.sessions.len().max(1);
         for ((rng, mask), actions) in self
             .samplers
@@ -289,6 +275,60 @@ impl<S: Model> Batch<S> {
         }
     }
 }
+
+/// The stepping methods, compiled here for each model: generic public
+/// methods would be compiled in the caller's crate, where the session's
+/// methods are not inlined (12% more instructions for a 2D batch).
+macro_rules! stepping {
+    ($s:ty) => {
+        impl Batch<$s> {
+            /// Resets every robot (robot `e` to `seed + e` when seeded) and
+            /// writes the first observations and masks, every module's
+            /// (`E * M` rows).
+            pub fn reset(&mut self, seed: Option<u64>, obs: &mut [u8], mask: &mut [u8]) {
+                self.reset_any(seed, obs, mask)
+            }
+
+            /// One time step of every robot: `actions[e * M + i]` is module
+            /// `i` of robot `e`'s ([`Session::step`]). Robots whose episode
+            /// ends are reset at once (Gymnasium's same-step autoreset).
+            pub fn step(&mut self, actions: &[<$s as Model>::Action], out: Outputs<'_>) {
+                self.step_any(actions, out)
+            }
+
+            /// One turn of every robot: `actions[e]` is taken by robot `e`'s
+            /// current module ([`Session::act`]); then `obs`/`mask` row `e`
+            /// are its next module's and `agent[e]` that module. Rewards
+            /// (per module, `E * M`) are paid when a step ends; a robot
+            /// whose episode ends is reset.
+            pub fn turn(
+                &mut self,
+                actions: &[<$s as Model>::Action],
+                agent: &mut [u32],
+                out: Outputs<'_>,
+            ) {
+                self.turn_any(actions, agent, out)
+            }
+
+            /// Writes turn mode's first rows: each robot's current module,
+            /// its observation and mask.
+            pub fn write_turns(&mut self, agent: &mut [u32], obs: &mut [u8], mask: &mut [u8]) {
+                self.write_turns_any(agent, obs, mask)
+            }
+
+            /// A uniformly random legal action among each row's mask
+            /// (`mask`, a byte per action a row, as written by the last
+            /// call), from each robot's own sampler. Sequential: a row is
+            /// a few nanoseconds.
+            pub fn sample_actions(&mut self, mask: &[u8], actions: &mut [u8]) {
+                self.sample_any(mask, actions)
+            }
+        }
+    };
+}
+
+stepping!(Session);
+stepping!(CubeSession);
 
 /// A uniformly random legal action of a mask row (NOP if none).
 fn pick(row: &[u8], rng: &mut SimRng) -> u8 {
