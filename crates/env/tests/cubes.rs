@@ -242,3 +242,24 @@ fn batches_are_single_sessions_whatever_the_threads() {
         assert_eq!(run_batch(1, turns), run_batch(3, turns), "turns {turns}");
     }
 }
+
+#[test]
+fn the_camera_s_window_covers_the_start_and_grows() {
+    let mut s = CubeSession::new(config("modules = 8\nsteps = 12"), 1);
+    let mut camera = srmr_env::render::CubeCamera::default();
+    let (h0, w0, first) = camera.rgb(&s).unwrap();
+    assert_eq!(first.len(), h0 * w0 * 3);
+    let (mut h, mut w) = (h0, w0);
+    while let Some(m) = s.current() {
+        let a = choose(s.robot(), m, s.t());
+        if s.act(a).unwrap().step_ended {
+            let (h1, w1, _) = camera.rgb(&s).unwrap();
+            assert!(h1 >= h && w1 >= w, "the window only grows");
+            (h, w) = (h1, w1);
+        }
+    }
+    assert!(h * w > h0 * w0, "the robot left the start block's box");
+    camera.clear();
+    s.reset(Some(1));
+    assert_eq!(camera.rgb(&s).unwrap().2, first);
+}
