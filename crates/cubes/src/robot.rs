@@ -319,6 +319,26 @@ impl Robot {
             .collect()
     }
 
+    /// [`Robot::executable`] by the grid search a move makes (marks
+    /// cleared after, so nothing changes): what an environment's masks use,
+    /// each module every step.
+    pub fn executable_mut(&mut self, module: usize) -> ActionSet {
+        let p = self.cells[module];
+        let around = self.around(module);
+        let geometric = around.geometric();
+        if geometric.is_empty() {
+            return geometric;
+        }
+        let i = self.grid.index(p);
+        if !around.links_faces_locally() && !self.links_faces(i, around) {
+            return ActionSet::EMPTY;
+        }
+        geometric
+            .iter()
+            .filter(|&a| self.keeps_ground(p, p.offset(a.offset())))
+            .collect()
+    }
+
     fn keeps_ground(&self, p: Cell, t: Cell) -> bool {
         let g = |c: Cell| self.is_solid(c.offset([0, 0, -1])) as usize;
         self.grounded + g(t) - g(p) > 0
@@ -529,6 +549,30 @@ mod tests {
             Robot::with_obstacles(vec![c(0, 0, 1)], vec![c(0, 0, 0)]).is_ok(),
             "grounded on an obstacle"
         );
+    }
+
+    #[test]
+    fn executable_mut_is_executable_and_changes_nothing() {
+        use crate::{Episode, Observer, Uniform};
+        struct Check;
+        impl Observer for Check {
+            fn step_end(&mut self, _t: usize, robot: &Robot) {
+                let mut r = robot.clone();
+                for m in 0..r.len() {
+                    assert_eq!(r.executable_mut(m), robot.executable(m));
+                }
+                assert_eq!(r.grid.cells, robot.grid.cells);
+            }
+        }
+        for (n, seed) in [(8, 1), (18, 2), (27, 3)] {
+            let mut robot = Robot::block(n).unwrap();
+            let episode = Episode {
+                steps: 30,
+                ..Episode::default()
+            };
+            let mut rng = srmr_lattice::stream(seed, 0);
+            episode.run(&mut robot, &mut Uniform, &mut rng, &mut Check);
+        }
     }
 
     #[test]

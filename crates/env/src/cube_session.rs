@@ -142,15 +142,15 @@ impl CubeSession {
     }
 
     /// The actions `module`'s mask marks legal now; NOP always.
-    pub fn mask(&self, module: usize) -> ActionSet {
+    pub fn mask(&mut self, module: usize) -> ActionSet {
         match self.config.mask {
-            MaskKind::Executable => self.robot.executable(module).with(Action::NOP),
+            MaskKind::Executable => self.robot.executable_mut(module).with(Action::NOP),
             MaskKind::Allowed => Action::all().collect(),
         }
     }
 
     /// Writes `mask(module)` as 19 bytes, 0 or 1, in action order.
-    pub fn write_mask(&self, module: usize, out: &mut [u8]) {
+    pub fn write_mask(&mut self, module: usize, out: &mut [u8]) {
         let bits = self.mask(module).0 as usize;
         for (c, chunk) in out[..Action::COUNT].chunks_mut(8).enumerate() {
             let bytes = SPREAD[bits >> (8 * c) & 0xff].to_le_bytes();

@@ -93,7 +93,7 @@ fn masks_are_the_executable_moves_or_all_nineteen() {
         let a = choose(s.robot(), m, s.t());
         s.act(a);
     }
-    let all = CubeSession::new(config("action_mask = \"allowed\"\ncorners = true"), 0);
+    let mut all = CubeSession::new(config("action_mask = \"allowed\"\ncorners = true"), 0);
     assert_eq!(all.mask(0).len(), 19);
     let mut obs = [9u8; 26];
     all.write_observation(0, &mut obs);
