@@ -30,7 +30,7 @@ class Policy:
 
     @classmethod
     def load(cls, path) -> "Policy":
-        """Reads a policy file (``srmr train --out``'s)."""
+        """Reads a policy file (``srmr train --out``'s, 2D or 3D)."""
         return cls(_srmr.Policy.load(os.fspath(path)))
 
     @classmethod

@@ -5,7 +5,7 @@ import json
 
 import numpy as np
 import pytest
-from pettingzoo.test import api_test, parallel_api_test
+from pettingzoo.test import api_test, parallel_api_test, parallel_seed_test, seed_test
 
 import srmr
 from srmr import _srmr
@@ -25,6 +25,11 @@ def test_api(config):
 @pytest.mark.parametrize("config", CONFIGS)
 def test_parallel_api(config):
     parallel_api_test(srmr.parallel_env(max_cycles=20, **config), num_cycles=30)
+
+
+def test_seed():
+    seed_test(lambda: srmr.env(max_cycles=20, **CONFIGS[0]), num_cycles=30)
+    parallel_seed_test(lambda: srmr.parallel_env(max_cycles=20, **CONFIGS[1]), num_cycles=30)
 
 
 def test_spaces_and_agents():

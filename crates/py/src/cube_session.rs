@@ -252,6 +252,9 @@ impl Observer for Modules {
     }
 }
 
+/// What `cube_episode` returns: the cells, the failed moves, the turns' modules.
+type Replayed<'py> = (Bound<'py, PyArray2<i32>>, u64, Bound<'py, PyArray1<u64>>);
+
 /// srmr-cubes' own episode loop (`srmr_cubes::Episode::run`, the one the
 /// learners use) on the config's start block, its turn orders from
 /// `stream(seed, 0)`, the turns taking `actions` in order: returns (the
@@ -263,7 +266,7 @@ pub fn cube_episode<'py>(
     config: &Bound<'py, PyDict>,
     seed: u64,
     actions: &Bound<'py, PyAny>,
-) -> PyResult<(Bound<'py, PyArray2<i32>>, u64, Bound<'py, PyArray1<u64>>)> {
+) -> PyResult<Replayed<'py>> {
     let config = cube_config(config)?;
     let n = actions.len()?;
     let mut recorded = Vec::new();
