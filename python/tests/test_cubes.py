@@ -5,7 +5,7 @@ import json
 
 import numpy as np
 import pytest
-from pettingzoo.test import api_test, parallel_api_test, parallel_seed_test, seed_test
+from pettingzoo.test import api_test, parallel_api_test, parallel_seed_test, render_test, seed_test
 
 import srmr
 from srmr import _srmr
@@ -202,6 +202,10 @@ def test_rgb_array_is_a_growing_picture_of_the_cubes():
     assert last.shape[0] >= first.shape[0] and last.shape[1] >= first.shape[1]
     e.reset(seed=0)
     assert (e.render() == first).all()
+
+
+def test_render():
+    render_test(lambda render_mode: srmr.env(dimensions=3, modules=8, render_mode=render_mode))
 
 
 def test_bad_input_is_a_clear_error():
