@@ -215,7 +215,7 @@ def test_bad_input_is_a_clear_error():
         srmr.env(dimensions=3, world="step:height=1")
     with pytest.raises(ValueError, match="task: 3D"):
         srmr.VecEnv(2, dimensions=3, task="goal:x=5,y=0")
-    with pytest.raises(ValueError, match="observation: a 2D key"):
+    with pytest.raises(ValueError, match="observation: not in 3D environments yet"):
         srmr.parallel_env(dimensions=3, observation="extended")
     with pytest.raises(ValueError, match="corners: a 3D key"):
         srmr.env(corners=True)

@@ -9,7 +9,7 @@ use srmr_learn::{LearnConfig, Mode};
 /// Keys of a 3D environment beyond the 2D ones.
 pub const CUBE_KEYS: [&str; 2] = ["dimensions", "corners"];
 
-/// The 2D keys a 3D environment refuses (the 3D observation is fixed).
+/// The keys a 3D environment refuses (its observation is K4's, so far).
 const SQUARE_ONLY: [&str; 3] = ["observation", "prescreen", "support"];
 
 fn bad(key: &str, problem: impl Into<String>) -> KeyError {
@@ -43,8 +43,8 @@ pub struct CubeConfig {
 
 impl CubeConfig {
     /// Reads the keys of [`LEARN_KEYS`], [`ENV_KEYS`] and [`CUBE_KEYS`];
-    /// `observation`, `prescreen` and `support` are 2D keys, and worlds
-    /// other than flat ground and tasks other than East are not 3D yet.
+    /// `observation`, `prescreen` and `support`, worlds other than flat
+    /// ground and tasks other than East are not in 3D environments yet.
     pub fn from_table(mut table: toml::Table) -> Result<CubeConfig, KeyError> {
         table.remove("dimensions");
         let mut own = |key: &str| table.remove(key);
@@ -80,7 +80,7 @@ impl CubeConfig {
             if SQUARE_ONLY.contains(&key.as_str()) {
                 return Err(bad(
                     &key,
-                    "a 2D key: a cube observes the 18 cells of its faces and edges (docs/cubes.md K4; corners = true for 26) and may take all 19 actions",
+                    "not in 3D environments yet: a cube observes the 18 cells of its faces and edges (docs/cubes.md K4; corners = true for 26) and may take all 19 actions",
                 ));
             }
             if !LEARN_KEYS.contains(&key.as_str()) {

@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use srmr_learn::{
     test_cube_runs, test_policies, train as learn, train_cubes, CubePolicy, CubePolicyFile,
-    PolicyFile, Representation, TestRun,
+    PolicyFile, Representation, SupportKind, TestRun,
 };
 use std::io::Write;
 
@@ -139,7 +139,8 @@ impl Policy {
     fn bits(&self) -> usize {
         match &self.file {
             Kind::Squares(f) => f.policies[0].space.size().trailing_zeros() as usize,
-            Kind::Cubes(..) => 18,
+            // The 18 cells, and the support bit when the policy reads it.
+            Kind::Cubes(_, p) => 18 + usize::from(p[0].space.support != SupportKind::None),
         }
     }
 }
@@ -272,7 +273,7 @@ impl Policy {
     fn tabular(&self) -> bool {
         match &self.file {
             Kind::Squares(f) => matches!(f.policies[0].representation, Representation::Tabular),
-            Kind::Cubes(..) => true,
+            Kind::Cubes(_, p) => p[0].features.is_none(),
         }
     }
 
@@ -388,7 +389,12 @@ impl Policy {
                 }
                 env.modules()
             }
-            (Kind::Cubes(..), srmr_env::AnyConfig::Cubes(env)) => {
+            (Kind::Cubes(_, p), srmr_env::AnyConfig::Cubes(env)) => {
+                if p[0].space.support != SupportKind::None {
+                    return Err(PyValueError::new_err(
+                        "the policy observes the support bit, which 3D environments do not give yet",
+                    ));
+                }
                 if env.corners {
                     return Err(PyValueError::new_err(
                         "the policy observes 18 bits but the environment gives 26 (corners=True)",
@@ -443,8 +449,8 @@ impl Policy {
                 py.detach(|| test_policies(&policies, &world, &protocol, seed))
             }
             Kind::Cubes(file, policies) => {
-                let modules = file.config.modules;
-                py.detach(|| test_cube_runs(Some(policies), modules, &protocol, seed))
+                let start = file.config.cube_start();
+                py.detach(|| test_cube_runs(Some(policies), &start, &protocol, seed))
             }
         };
         let d = PyDict::new(py);
