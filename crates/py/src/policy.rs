@@ -450,7 +450,9 @@ impl Policy {
             }
             Kind::Cubes(file, policies) => {
                 let start = file.config.cube_start();
-                py.detach(|| test_cube_runs(Some(policies), &start, &protocol, seed))
+                let task =
+                    srmr_learn::cube_task(&file.config.task).map_err(PyValueError::new_err)?;
+                py.detach(|| test_cube_runs(Some(policies), &start, &task, &protocol, seed))
             }
         };
         let d = PyDict::new(py);
