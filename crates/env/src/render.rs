@@ -1,7 +1,10 @@
 //! Pictures of a session's robot: text (`ansi`) and RGB pixels (`rgb_array`).
 
+use crate::cube_session::CubeSession;
 use crate::session::Session;
-use srmr_draw::{frame_rgb, text_frames, DrawError, Frame, Scenery, Style};
+use srmr_draw::{
+    cube_frame_rgb, frame_rgb, text_frames, CubeFrame, DrawError, Frame, Scenery, Style,
+};
 use srmr_lattice::Cell;
 
 /// The robot now as `srmr play --show` prints a frame: `#` modules, `X`
@@ -9,6 +12,34 @@ use srmr_lattice::Cell;
 pub fn ansi(session: &Session) -> String {
     let frame = Frame::of_robot(session.t(), session.robot());
     text_frames(&[&frame], &session.config().world)
+}
+
+/// A 3D robot now as text: one block of rows per layer, the top layer
+/// first, North rows first, `#` modules and `.` empty cells, over the
+/// robot's bounding box, and the ground (`=`) under the bottom layer.
+pub fn cube_ansi(session: &CubeSession) -> String {
+    let cells = session.robot().cells();
+    let lo = |f: fn(&srmr_cubes::Cell) -> i32| cells.iter().map(f).min().unwrap_or(0);
+    let hi = |f: fn(&srmr_cubes::Cell) -> i32| cells.iter().map(f).max().unwrap_or(0);
+    let (x0, x1, y0, y1) = (lo(|c| c.x), hi(|c| c.x), lo(|c| c.y), hi(|c| c.y));
+    let occupied: std::collections::HashSet<_> = cells.iter().copied().collect();
+    let mut out = format!("t = {}\n", session.t());
+    for z in (0..=hi(|c| c.z)).rev() {
+        out += &format!("z = {z}\n");
+        for y in (y0..=y1).rev() {
+            out.extend((x0..=x1).map(|x| {
+                if occupied.contains(&srmr_cubes::Cell::new(x, y, z)) {
+                    '#'
+                } else {
+                    '.'
+                }
+            }));
+            out.push('\n');
+        }
+    }
+    out += &"=".repeat((x1 - x0 + 1) as usize);
+    out.push('\n');
+    out
 }
 
 /// Follows an episode's pictures: every picture's window covers the start
@@ -48,6 +79,45 @@ impl Camera {
         self.seen = Some((lo, hi));
         let corners = Frame::new(frame.step, vec![lo, hi]);
         let (w, h, bytes) = frame_rgb(&[start, corners], &frame, &style)?;
+        Ok((h as usize, w as usize, bytes))
+    }
+}
+
+/// [`Camera`] in 3D: every picture's window covers the start block and
+/// every position drawn since (isometric, as `srmr play --gif` draws cubes).
+#[derive(Clone, Debug, Default)]
+pub struct CubeCamera {
+    /// Corners of the box around the start and every drawn frame.
+    seen: Option<([i32; 3], [i32; 3])>,
+}
+
+impl CubeCamera {
+    pub fn clear(&mut self) {
+        *self = CubeCamera::default();
+    }
+
+    /// The robot now: `(height, width, RGB bytes)`, rows top first.
+    pub fn rgb(&mut self, session: &CubeSession) -> Result<(usize, usize, Vec<u8>), DrawError> {
+        let cells =
+            |cs: &[srmr_cubes::Cell]| cs.iter().map(|c| [c.x, c.y, c.z]).collect::<Vec<_>>();
+        let frame = CubeFrame {
+            step: session.t(),
+            cells: cells(session.robot().cells()),
+        };
+        let start = cells(session.config().start.cells());
+        let (mut lo, mut hi) = self.seen.unwrap_or((start[0], start[0]));
+        for c in start.iter().chain(&frame.cells) {
+            for k in 0..3 {
+                lo[k] = lo[k].min(c[k]);
+                hi[k] = hi[k].max(c[k]);
+            }
+        }
+        self.seen = Some((lo, hi));
+        let window = CubeFrame {
+            step: frame.step,
+            cells: vec![lo, hi],
+        };
+        let (w, h, bytes) = cube_frame_rgb(&[window], &frame, &[], &Style::default())?;
         Ok((h as usize, w as usize, bytes))
     }
 }

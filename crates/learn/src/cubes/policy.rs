@@ -188,6 +188,25 @@ impl CubePolicy {
         boltzmann(&self.theta(o), self.beta, self.space.allowed(o).0).0
     }
 
+    /// The action a uniform number `u` in `[0, 1)` draws for `o`, as the
+    /// learners and test runs draw it (in the canonical row of a mirrored
+    /// policy, the action mirrored back).
+    pub fn draw(&self, o: u32, u: f64) -> Action {
+        let (c, mirrored) = self.canonical(o);
+        let theta = match &self.features {
+            Some(f) => f.scores(c),
+            None => self.index.get(&c).map_or([0.0; A], |&i| self.rows[i].theta),
+        };
+        let (_, cum) = boltzmann(&theta, self.beta, self.space.allowed(c).0);
+        let a =
+            Action::from_index(cum.iter().map(|&t| (u >= t) as usize).sum()).expect("one of 19");
+        if mirrored {
+            a.mirrored()
+        } else {
+            a
+        }
+    }
+
     /// The most probable allowed action of `o` (the first of them).
     pub fn greedy(&self, o: u32) -> Action {
         let theta = self.theta(o);
