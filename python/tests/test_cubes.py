@@ -208,13 +208,45 @@ def test_render():
     render_test(lambda render_mode: srmr.env(dimensions=3, modules=8, render_mode=render_mode))
 
 
+def _write(name, text, _dir=[]):
+    import tempfile, os
+    if not _dir:
+        _dir.append(tempfile.mkdtemp())
+    path = os.path.join(_dir[0], name)
+    with open(path, "w") as f:
+        f.write(text)
+    return path
+
+
+def test_3d_worlds_and_tasks():
+    # A 3D shape file makes the environment 3D, its robot the start.
+    e = srmr.env(world=_write("w.shape", "z = 1\n##\n##\nz = 0\n##X\n##X\n"))
+    assert e.dimensions == 3 and len(e.possible_agents) == 8
+    e.reset(seed=0)
+    assert sorted(map(tuple, e.session.cells().tolist()))[0] == (0, 0, 0)
+    # A 2D terrain is extruded across y; rolling West pays minus rolling East.
+    assert srmr.env(dimensions=3, modules=8, world="step:height=1").dimensions == 3
+    def total(task):
+        p = srmr.parallel_env(dimensions=3, modules=8, max_cycles=10, task=task)
+        obs, _ = p.reset(seed=2)
+        rng = np.random.default_rng(1)
+        while p.agents:
+            acts = {a: int(rng.choice(np.flatnonzero(o["action_mask"]))) for a, o in obs.items()}
+            obs, _, _, _, _ = p.step(acts)
+        return p.session.episode_reward()[0]
+    east, west = total("locomotion"), total("locomotion:direction=W")
+    assert east != 0 and west == -east
+    goal = srmr.VecEnv(2, dimensions=3, modules=8, task="goal:x=5,y=0")
+    goal.reset(seed=0)
+
+
 def test_bad_input_is_a_clear_error():
     with pytest.raises(ValueError, match="dimensions: must be 2 or 3, not 4"):
         srmr.env(dimensions=4)
-    with pytest.raises(ValueError, match="world: 3D environments run on flat ground"):
-        srmr.env(dimensions=3, world="step:height=1")
-    with pytest.raises(ValueError, match="task: 3D"):
-        srmr.VecEnv(2, dimensions=3, task="goal:x=5,y=0")
+    with pytest.raises(ValueError, match="a target shape is a 2D task"):
+        srmr.VecEnv(2, dimensions=3, task={"kind": "shape", "cells": [[0, 0]] * 15})
+    with pytest.raises(ValueError, match="no module is grounded"):
+        srmr.env(world=_write("float.shape", "z = 1\n##\n"))
     with pytest.raises(ValueError, match="observation: not in 3D environments yet"):
         srmr.parallel_env(dimensions=3, observation="extended")
     with pytest.raises(ValueError, match="corners: a 3D key"):

@@ -3,11 +3,11 @@
 
 use crate::config::{EnvConfig, MaskKind, RewardTiming, ENV_KEYS, LEARN_KEYS};
 use srmr_cubes::Robot;
-use srmr_lattice::{KeyError, TaskSpec, Terrain, TurnOrder};
+use srmr_lattice::{KeyError, Task, TurnOrder};
 use srmr_learn::{LearnConfig, Mode};
 
 /// Keys of a 3D environment beyond the 2D ones.
-pub const CUBE_KEYS: [&str; 2] = ["dimensions", "corners"];
+pub const CUBE_KEYS: [&str; 3] = ["dimensions", "corners", "cubes"];
 
 /// The keys a 3D environment refuses (its observation is K4's, so far).
 const SQUARE_ONLY: [&str; 3] = ["observation", "prescreen", "support"];
@@ -19,17 +19,20 @@ fn bad(key: &str, problem: impl Into<String>) -> KeyError {
     }
 }
 
-/// A checked 3D environment: the start block on flat ground, rolling East.
+/// A checked 3D environment: a start robot among obstacles, and a task.
 #[derive(Clone, Debug)]
 pub struct CubeConfig {
-    /// The start block of `modules` cubes (K5).
+    /// The start block of `modules` cubes (K5) among the terrain extruded
+    /// across `y`, or the `cubes` world (K11).
     pub start: Robot,
+    /// The task, read in the horizontal plane (K13). Default: East.
+    pub task: Task,
     /// Time steps of an episode, `T`. Default: 50.
     pub steps: usize,
     /// Default: shuffled.
     pub order: TurnOrder,
-    /// Centralized: every module gets the mean East displacement;
-    /// distributed: its own. Default: centralized.
+    /// Centralized: every module gets the robot's reward (East: the mean
+    /// displacement); distributed: its own. Default: centralized.
     pub mode: Mode,
     /// Executable: NOP and the moves that would execute; allowed: all 19
     /// (3D has no pre-screening). Default: executable.
@@ -43,8 +46,9 @@ pub struct CubeConfig {
 
 impl CubeConfig {
     /// Reads the keys of [`LEARN_KEYS`], [`ENV_KEYS`] and [`CUBE_KEYS`];
-    /// `observation`, `prescreen` and `support`, worlds other than flat
-    /// ground and tasks other than East are not in 3D environments yet.
+    /// `world` (a 2D terrain, extruded), `cubes` (a 3D shape file's world)
+    /// and `task` as in a 3D learning config; `observation`, `prescreen`
+    /// and `support` are not in 3D environments yet.
     pub fn from_table(mut table: toml::Table) -> Result<CubeConfig, KeyError> {
         table.remove("dimensions");
         let mut own = |key: &str| table.remove(key);
@@ -71,11 +75,18 @@ impl CubeConfig {
             Some(v) => return Err(bad("corners", format!("expected true or false, not {v}"))),
             None => false,
         };
-        flat_east(own("world"), own("task"))?;
         let mut learn = LearnConfig {
             dimensions: 3,
             ..LearnConfig::default()
         };
+        // The robot's size first: a `cubes` world gives it, unless `modules` does.
+        let size = table.remove("modules").or_else(|| {
+            let start = table.get("cubes")?.get("start")?.as_array()?;
+            Some(toml::Value::Integer(start.len() as i64))
+        });
+        if let Some(n) = size {
+            learn = learn.with("modules", &n)?;
+        }
         for (key, value) in table {
             if SQUARE_ONLY.contains(&key.as_str()) {
                 return Err(bad(
@@ -83,7 +94,7 @@ impl CubeConfig {
                     "not in 3D environments yet: a cube observes the 18 cells of its faces and edges (docs/cubes.md K4; corners = true for 26) and may take all 19 actions",
                 ));
             }
-            if !LEARN_KEYS.contains(&key.as_str()) {
+            if !LEARN_KEYS.contains(&key.as_str()) && key != "cubes" {
                 return Err(bad(
                     &key,
                     format!(
@@ -97,9 +108,9 @@ impl CubeConfig {
             learn = learn.with(&key, &value)?;
         }
         let learn = learn.resolve()?;
-        let start = Robot::block(learn.modules).map_err(|e| bad("modules", e.to_string()))?;
         Ok(CubeConfig {
-            start,
+            start: learn.cube_start(),
+            task: srmr_learn::cube_task(&learn.task).map_err(|e| bad("task", e))?,
             steps: learn.steps,
             order: learn.order,
             mode: learn.mode,
@@ -129,30 +140,6 @@ impl Default for CubeConfig {
     fn default() -> CubeConfig {
         CubeConfig::from_table(toml::Table::new()).expect("the default 3D config")
     }
-}
-
-/// Flat ground and the East task: what a 3D environment runs so far. This
-/// is where 3D worlds (shape files, obstacles) and tasks will be read.
-fn flat_east(world: Option<toml::Value>, task: Option<toml::Value>) -> Result<(), KeyError> {
-    if let Some(v) = world {
-        let flat = v.try_into::<Terrain>().is_ok_and(|t| t.is_flat());
-        if !flat {
-            return Err(bad(
-                "world",
-                "3D environments run on flat ground so far (3D worlds are not read yet)",
-            ));
-        }
-    }
-    if let Some(v) = task {
-        let east = v.try_into::<TaskSpec>().is_ok_and(|t| t.is_default());
-        if !east {
-            return Err(bad(
-                "task",
-                "3D environments reward rolling East so far (3D tasks are not read yet)",
-            ));
-        }
-    }
-    Ok(())
 }
 
 /// An environment of either model, chosen by the `dimensions` key.

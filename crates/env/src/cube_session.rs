@@ -6,7 +6,7 @@ use crate::config::{MaskKind, RewardTiming};
 use crate::cube_config::CubeConfig;
 use crate::session::SPREAD;
 use srmr_cubes::{Action, ActionSet, Cell, Robot};
-use srmr_lattice::{stream, SimRng};
+use srmr_lattice::{stream, SimRng, Task};
 use srmr_learn::Mode;
 use std::sync::Arc;
 
@@ -35,9 +35,9 @@ pub struct CubeSession {
     order: Vec<usize>,
     next: usize,
     t: usize,
-    /// Each module's `x` at the episode's start, and at the step's.
-    episode_start: Vec<i32>,
-    step_start: Vec<i32>,
+    /// Each module's cell at the episode's start, and at the step's.
+    episode_start: Vec<Cell>,
+    step_start: Vec<Cell>,
     rewards: Vec<f64>,
     failed: u64,
 }
@@ -72,16 +72,14 @@ impl CubeSession {
         self.failed = 0;
         self.rewards.fill(0.0);
         self.episode_start.clear();
-        self.episode_start
-            .extend(self.robot.cells().iter().map(|c| c.x));
+        self.episode_start.extend_from_slice(self.robot.cells());
         self.begin_step();
     }
 
     fn begin_step(&mut self) {
         self.next = 0;
         self.step_start.clear();
-        self.step_start
-            .extend(self.robot.cells().iter().map(|c| c.x));
+        self.step_start.extend_from_slice(self.robot.cells());
         self.config.order.fill(&mut self.order, &mut self.rng);
     }
 
@@ -206,28 +204,28 @@ impl CubeSession {
         true
     }
 
-    /// Pays the step's rewards (East displacement) and begins the next step.
+    /// Pays the step's rewards (the task's; East: the displacement) and
+    /// begins the next step.
     fn end_step(&mut self) {
         self.t += 1;
         let last = self.is_over();
-        let start = match self.config.rewards {
+        let from = match self.config.rewards {
             RewardTiming::Step => Some(&self.step_start),
             RewardTiming::Episode => last.then_some(&self.episode_start),
         };
-        match start {
-            Some(start) => {
-                let cells = self.robot.cells();
-                let moved = cells.iter().zip(start).map(|(c, &x)| (c.x - x) as f64);
+        match from {
+            Some(from) => {
+                let (task, cells) = (&self.config.task, self.robot.cells());
                 match self.config.mode {
-                    Mode::Centralized => {
-                        let r = moved.sum::<f64>() / cells.len() as f64;
-                        self.rewards.fill(r);
-                    }
-                    Mode::Distributed => {
-                        for (v, d) in self.rewards.iter_mut().zip(moved) {
-                            *v = d;
+                    Mode::Distributed if task.is_east() => {
+                        for ((r, c), s) in self.rewards.iter_mut().zip(cells).zip(from) {
+                            *r = (c.x - s.x) as f64;
                         }
                     }
+                    Mode::Distributed => {
+                        self.rewards.copy_from_slice(&rewards(task, from, cells).1)
+                    }
+                    Mode::Centralized => self.rewards.fill(robot_reward(task, from, cells)),
                 }
             }
             None => self.rewards.fill(0.0),
@@ -237,18 +235,36 @@ impl CubeSession {
         }
     }
 
-    /// The episode's reward so far: the mean East displacement, and each
+    /// The episode's reward so far under the task: the robot's, and each
     /// module's.
     pub fn episode_rewards(&self) -> (f64, Vec<f64>) {
-        let modules: Vec<f64> = self
-            .robot
-            .cells()
-            .iter()
-            .zip(&self.episode_start)
-            .map(|(c, &x)| (c.x - x) as f64)
-            .collect();
-        (modules.iter().sum::<f64>() / modules.len() as f64, modules)
+        rewards(&self.config.task, &self.episode_start, self.robot.cells())
     }
+}
+
+/// The robot's and each module's reward from `from` to `to`: for East the
+/// displacement exactly as 3D learning pays it (the mean for the robot),
+/// else the task's (docs/cubes.md K13).
+fn rewards(task: &Task, from: &[Cell], to: &[Cell]) -> (f64, Vec<f64>) {
+    if task.is_east() {
+        let modules: Vec<f64> = to
+            .iter()
+            .zip(from)
+            .map(|(c, s)| (c.x - s.x) as f64)
+            .collect();
+        return (modules.iter().sum::<f64>() / modules.len() as f64, modules);
+    }
+    let r = srmr_learn::cube_rewards(task, from, to);
+    (r.robot, r.modules)
+}
+
+/// The robot's reward alone, with no allocation for East.
+fn robot_reward(task: &Task, from: &[Cell], to: &[Cell]) -> f64 {
+    if task.is_east() {
+        let moved: f64 = to.iter().zip(from).map(|(c, s)| (c.x - s.x) as f64).sum();
+        return moved / to.len() as f64;
+    }
+    rewards(task, from, to).0
 }
 
 impl crate::model::Model for CubeSession {

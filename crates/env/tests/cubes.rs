@@ -263,3 +263,36 @@ fn the_camera_s_window_covers_the_start_and_grows() {
     s.reset(Some(1));
     assert_eq!(camera.rgb(&s).unwrap().2, first);
 }
+
+#[test]
+fn worlds_and_tasks_are_the_learning_config_s() {
+    // The same turns rolling West pay minus what they pay rolling East.
+    let run = |c: Arc<CubeConfig>| {
+        let mut s = CubeSession::new(c, 4);
+        while let Some(m) = s.current() {
+            let a = choose(s.robot(), m, s.t());
+            s.act(a).unwrap();
+        }
+        s.episode_rewards()
+    };
+    let east = run(config("modules = 8\nsteps = 12\nmode = \"distributed\""));
+    let west = run(config(
+        "modules = 8\nsteps = 12\nmode = \"distributed\"\ntask = { kind = \"locomotion\", direction = \"W\" }",
+    ));
+    assert!(east.0 != 0.0);
+    assert_eq!(west.0, -east.0);
+    assert_eq!(west.1, east.1.iter().map(|r| -r).collect::<Vec<_>>());
+    // A 2D terrain is extruded across y; a `cubes` world is its cells.
+    let step = config("modules = 8\nworld = { terrain = \"step\", height = 1 }");
+    assert!(!step.start.obstacles().is_empty());
+    assert!(step.start.obstacles().iter().all(|c| c.z == 0));
+    let own =
+        config("modules = 2\n[cubes]\nstart = [[0, 0, 0], [0, 0, 1]]\nobstacles = [[1, 0, 0]]");
+    assert_eq!(own.start.cells(), &[Cell::new(0, 0, 0), Cell::new(0, 0, 1)]);
+    let mut table: toml::Table = "dimensions = 3\ntask = { kind = \"shape\", cells = [[0, 0]] }"
+        .parse()
+        .unwrap();
+    table.insert("modules".into(), toml::Value::Integer(1));
+    let err = AnyConfig::from_table(table).unwrap_err();
+    assert!(err.problem.contains("target shape"), "{err}");
+}

@@ -285,7 +285,17 @@ impl LearnConfig {
         loop {
             let part = path.next().unwrap_or_default();
             // Tables left out when they hold their defaults.
-            let known = at.contains_key(part) || ["alpha", "beta", "world", "task"].contains(&part);
+            let known = at.contains_key(part)
+                || [
+                    "alpha",
+                    "beta",
+                    "world",
+                    "task",
+                    "cubes",
+                    "dimensions",
+                    "mirror",
+                ]
+                .contains(&part);
             if part.is_empty() || !known {
                 return Err(bad(key, "no such config key"));
             }

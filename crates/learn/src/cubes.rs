@@ -18,7 +18,7 @@ mod world;
 pub use file::{CubePolicyFile, CubePolicyRecord};
 pub use masks::cube_masks;
 pub use policy::{mirror_observation, CubePolicy, CubeSpace, Features, SUPPORT_BIT};
-pub use task::cube_task;
+pub use task::{cube_rewards, cube_task};
 pub use train::{train_cubes, CubeTrained};
 pub(crate) use world::start_robot;
 pub use world::{CubeWorld, EXTRUSION_MARGIN};
@@ -99,7 +99,7 @@ pub fn run_cubes<R: Rng + ?Sized, O: srmr_cubes::Observer>(
     let reward = if task.is_east() {
         result.reward()
     } else {
-        task::rewards(task, &start, robot.cells()).robot
+        task::cube_rewards(task, &start, robot.cells()).robot
     };
     CubeRun { result, reward }
 }

@@ -88,6 +88,19 @@ fn config_table(d: &Bound<'_, PyDict>) -> PyResult<toml::Table> {
         table.insert("steps".into(), cycles);
     }
     if let Some(toml::Value::String(spec)) = table.get("world").cloned() {
+        if let Some(shape) = cube_shape(&spec)? {
+            // A 3D shape file (docs/cubes.md K11): a 3D world.
+            let world = srmr_learn::CubeWorld::of_shape(&shape);
+            table
+                .entry("modules")
+                .or_insert(toml::Value::Integer(world.start.len() as i64));
+            table.entry("dimensions").or_insert(toml::Value::Integer(3));
+            table.remove("world");
+            let value = toml::Table::try_from(&world)
+                .map_err(|e| PyValueError::new_err(format!("world {spec:?}: {e}")))?;
+            table.insert("cubes".into(), toml::Value::Table(value));
+            return table_with_task(table);
+        }
         let terrain = Terrain::from_spec(&spec)
             .map_err(|e| PyValueError::new_err(format!("world {spec:?}: {e}")))?;
         if let Some(start) = terrain.start() {
@@ -99,6 +112,11 @@ fn config_table(d: &Bound<'_, PyDict>) -> PyResult<toml::Table> {
             .map_err(|e| PyValueError::new_err(format!("world {spec:?}: {e}")))?;
         table.insert("world".into(), toml::Value::Table(value));
     }
+    table_with_task(table)
+}
+
+/// `task` given as a string is a command-line spec.
+fn table_with_task(mut table: toml::Table) -> PyResult<toml::Table> {
     if let Some(toml::Value::String(spec)) = table.get("task").cloned() {
         let task = TaskSpec::from_spec(&spec)
             .map_err(|e| PyValueError::new_err(format!("task {spec:?}: {e}")))?;
@@ -107,6 +125,22 @@ fn config_table(d: &Bound<'_, PyDict>) -> PyResult<toml::Table> {
         table.insert("task".into(), toml::Value::Table(value));
     }
     Ok(table)
+}
+
+/// The 3D shape file a `world` string names, if it names one.
+fn cube_shape(spec: &str) -> PyResult<Option<srmr_cubes::CubeShape>> {
+    let path = std::path::Path::new(spec);
+    if !path.is_file() {
+        return Ok(None);
+    }
+    let text = srmr_lattice::InputError::read(path, srmr_lattice::limits::MAX_SHAPE_BYTES)
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    if !srmr_cubes::CubeShape::is_cube_text(&text) {
+        return Ok(None);
+    }
+    srmr_cubes::CubeShape::parse(&text, spec)
+        .map(Some)
+        .map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
 /// An environment's config from its keywords: 2D, or 3D with `dimensions=3`.

@@ -55,7 +55,7 @@ pub fn cube_task(spec: &TaskSpec) -> Result<Task, String> {
 }
 
 /// The rewards of a run from `start` to `end` (W6 in the plane).
-pub(crate) fn rewards(task: &Task, start: &[Cell], end: &[Cell]) -> Rewards {
+pub fn cube_rewards(task: &Task, start: &[Cell], end: &[Cell]) -> Rewards {
     task.rewards(&planar(start), &planar(end))
 }
 

@@ -101,7 +101,7 @@ pub(crate) fn train_td(config: &LearnConfig, seed: u64) -> CubeTrained {
         curve.push(if td.task.is_east() {
             result.reward()
         } else {
-            super::task::rewards(&td.task, &start_cells, robot.cells()).robot
+            super::task::cube_rewards(&td.task, &start_cells, robot.cells()).robot
         });
     }
     // Tested as the 2D baselines are: Boltzmann over Q at the final beta.

@@ -3,7 +3,7 @@
 //! `td`.
 
 use super::policy::{init_noise, CubePolicy};
-use super::task::{cube_task, rewards};
+use super::task::{cube_rewards, cube_task};
 use super::td::train_td;
 use crate::config::{LearnConfig, Learner, Mode};
 use rand::Rng;
@@ -102,7 +102,7 @@ pub fn train_cubes(config: &LearnConfig, seed: u64) -> CubeTrained {
                 episode.run(&mut robot, &mut actor, &mut rng, &mut ())
             };
             // The paper's reward exactly, or the task's (K13).
-            let task_rewards = (!east).then(|| rewards(&task, &from, robot.cells()));
+            let task_rewards = (!east).then(|| cube_rewards(&task, &from, robot.cells()));
             let reward = task_rewards
                 .as_ref()
                 .map_or_else(|| result.reward(), |r| r.robot);
