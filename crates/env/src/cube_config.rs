@@ -41,7 +41,7 @@ pub struct CubeConfig {
     /// 26-bit observations: the 18 of K4 and the 8 corners. Default: false.
     pub corners: bool,
     /// The learning config read (`dimensions = 3`), for policies.
-    pub learn: LearnConfig,
+    pub learn: Box<LearnConfig>,
 }
 
 impl CubeConfig {
@@ -117,7 +117,7 @@ impl CubeConfig {
             mask,
             rewards,
             corners,
-            learn,
+            learn: Box::new(learn),
         })
     }
 
