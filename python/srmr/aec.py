@@ -31,8 +31,8 @@ class SrmrEnv(_spaces.Common, AECEnv):
     what the observation space allows), ``rewards`` ("step": each time
     step's; "episode": the episode's, at its end), ``render_mode``;
     ``dimensions`` (2, or 3 for the sliding-cube model of docs/cubes.md:
-    19 actions, 18-bit observations or 26 with ``corners=True``, flat
-    ground, rolling East).
+    19 actions, 18-bit observations or 26 with ``corners=True``, and the
+    support bit after them with ``support``; 3D worlds and tasks).
 
     Agents ``module_0`` ... take turns in the seeded turn order, drawn as
     ``srmr play --seed`` draws it. Rewards are paid when a time step's last

@@ -240,6 +240,22 @@ def test_3d_worlds_and_tasks():
     goal.reset(seed=0)
 
 
+def test_prescreening_and_the_support_bit():
+    e = srmr.env(dimensions=3, modules=8, prescreen=True, support="multi-hop", action_mask="allowed")
+    a = e.possible_agents[0]
+    assert e.observation_space(a)["observation"].shape == (19,)
+    e.reset(seed=3)
+    for _ in range(40):
+        obs, _, term, trunc, _ = e.last()
+        if term or trunc:
+            break
+        mask = obs["action_mask"]
+        assert mask[0] == 1
+        if obs["observation"][18]:
+            assert mask.sum() == 1, "an unsupported module only takes NOP"
+        e.step(int(np.flatnonzero(mask)[-1]))
+
+
 def test_bad_input_is_a_clear_error():
     with pytest.raises(ValueError, match="dimensions: must be 2 or 3, not 4"):
         srmr.env(dimensions=4)
@@ -247,7 +263,7 @@ def test_bad_input_is_a_clear_error():
         srmr.VecEnv(2, dimensions=3, task={"kind": "shape", "cells": [[0, 0]] * 15})
     with pytest.raises(ValueError, match="no module is grounded"):
         srmr.env(world=_write("float.shape", "z = 1\n##\n"))
-    with pytest.raises(ValueError, match="observation: not in 3D environments yet"):
+    with pytest.raises(ValueError, match="observation: a 3D module observes the 18 cells"):
         srmr.parallel_env(dimensions=3, observation="extended")
     with pytest.raises(ValueError, match="corners: a 3D key"):
         srmr.env(corners=True)

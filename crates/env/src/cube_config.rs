@@ -4,13 +4,13 @@
 use crate::config::{EnvConfig, MaskKind, RewardTiming, ENV_KEYS, LEARN_KEYS};
 use srmr_cubes::Robot;
 use srmr_lattice::{KeyError, Task, TurnOrder};
-use srmr_learn::{LearnConfig, Mode};
+use srmr_learn::{LearnConfig, Mode, SupportKind};
 
 /// Keys of a 3D environment beyond the 2D ones.
 pub const CUBE_KEYS: [&str; 3] = ["dimensions", "corners", "cubes"];
 
-/// The keys a 3D environment refuses (its observation is K4's, so far).
-const SQUARE_ONLY: [&str; 3] = ["observation", "prescreen", "support"];
+/// The keys a 3D environment refuses (its observation is K4's).
+const SQUARE_ONLY: [&str; 1] = ["observation"];
 
 fn bad(key: &str, problem: impl Into<String>) -> KeyError {
     KeyError {
@@ -40,15 +40,18 @@ pub struct CubeConfig {
     pub rewards: RewardTiming,
     /// 26-bit observations: the 18 of K4 and the 8 corners. Default: false.
     pub corners: bool,
+    /// The support bit (after the cell bits) and pre-screening, as in 3D
+    /// learning (K12): what the `allowed` mask allows. Default: neither.
+    pub space: srmr_learn::CubeSpace,
     /// The learning config read (`dimensions = 3`), for policies.
     pub learn: Box<LearnConfig>,
 }
 
 impl CubeConfig {
     /// Reads the keys of [`LEARN_KEYS`], [`ENV_KEYS`] and [`CUBE_KEYS`];
-    /// `world` (a 2D terrain, extruded), `cubes` (a 3D shape file's world)
-    /// and `task` as in a 3D learning config; `observation`, `prescreen`
-    /// and `support` are not in 3D environments yet.
+    /// `world` (a 2D terrain, extruded), `cubes` (a 3D shape file's world),
+    /// `task`, `prescreen` and `support` as in a 3D learning config;
+    /// `observation` is 2D's.
     pub fn from_table(mut table: toml::Table) -> Result<CubeConfig, KeyError> {
         table.remove("dimensions");
         let mut own = |key: &str| table.remove(key);
@@ -91,7 +94,7 @@ impl CubeConfig {
             if SQUARE_ONLY.contains(&key.as_str()) {
                 return Err(bad(
                     &key,
-                    "not in 3D environments yet: a cube observes the 18 cells of its faces and edges (docs/cubes.md K4; corners = true for 26) and may take all 19 actions",
+                    "a 3D module observes the 18 cells of its faces and edges (docs/cubes.md K4; corners = true for 26; support for the support bit)",
                 ));
             }
             if !LEARN_KEYS.contains(&key.as_str()) && key != "cubes" {
@@ -117,6 +120,7 @@ impl CubeConfig {
             mask,
             rewards,
             corners,
+            space: srmr_learn::CubeSpace::of(&learn),
             learn: Box::new(learn),
         })
     }
@@ -125,13 +129,18 @@ impl CubeConfig {
         self.start.len()
     }
 
-    /// 18, or 26 with corners.
-    pub fn observation_bits(&self) -> usize {
+    /// The cell bits: 18, or 26 with corners.
+    pub fn cell_bits(&self) -> usize {
         if self.corners {
             26
         } else {
             18
         }
+    }
+
+    /// The cell bits, and one more with the support bit.
+    pub fn observation_bits(&self) -> usize {
+        self.cell_bits() + usize::from(self.space.support != SupportKind::None)
     }
 }
 

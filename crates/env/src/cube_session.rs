@@ -7,7 +7,7 @@ use crate::cube_config::CubeConfig;
 use crate::session::SPREAD;
 use srmr_cubes::{Action, ActionSet, Cell, Robot};
 use srmr_lattice::{stream, SimRng, Task};
-use srmr_learn::Mode;
+use srmr_learn::{Mode, SupportKind};
 use std::sync::Arc;
 
 /// What one turn did.
@@ -120,13 +120,23 @@ impl CubeSession {
         &self.rewards
     }
 
-    /// The observation of `module` (18 bits, or 26 with corners).
+    /// The observation of `module`: 18 bits (26 with corners), then the
+    /// support bit when the space has it (K12).
     pub fn observe(&self, module: usize) -> u32 {
         let around = self.robot.around(module);
-        if self.config.corners {
+        let cells = if self.config.corners {
             around.observation_with_corners()
         } else {
             around.observation()
+        };
+        cells | (self.unsupported(module) as u32) << self.config.cell_bits()
+    }
+
+    fn unsupported(&self, module: usize) -> bool {
+        match self.config.space.support {
+            SupportKind::None => false,
+            SupportKind::OneHop => self.robot.unsupported(module, false),
+            SupportKind::MultiHop => self.robot.unsupported(module, true),
         }
     }
 
@@ -139,11 +149,17 @@ impl CubeSession {
         }
     }
 
-    /// The actions `module`'s mask marks legal now; NOP always.
+    /// The actions `module`'s mask marks legal now; NOP always. Allowed:
+    /// what its policy may choose (all 19, the pre-screened set, NOP alone
+    /// under a set support bit).
     pub fn mask(&mut self, module: usize) -> ActionSet {
         match self.config.mask {
             MaskKind::Executable => self.robot.executable_mut(module).with(Action::NOP),
-            MaskKind::Allowed => Action::all().collect(),
+            MaskKind::Allowed => {
+                let cells = self.robot.around(module).observation();
+                let o = cells | (self.unsupported(module) as u32) << 18;
+                self.config.space.allowed(o)
+            }
         }
     }
 

@@ -1,6 +1,6 @@
 //! The 3D session and batch against srmr-cubes' own episodes and robots.
 
-use srmr_cubes::{Action, Cell, Controller, Episode, Observer, Robot, Turn};
+use srmr_cubes::{Action, ActionSet, Cell, Controller, Episode, Observer, Robot, Turn};
 use srmr_env::{AnyConfig, Batch, CubeConfig, CubeSession, MaskKind, Outputs};
 use srmr_lattice::stream;
 use std::sync::Arc;
@@ -295,4 +295,25 @@ fn worlds_and_tasks_are_the_learning_config_s() {
     table.insert("modules".into(), toml::Value::Integer(1));
     let err = AnyConfig::from_table(table).unwrap_err();
     assert!(err.problem.contains("target shape"), "{err}");
+}
+
+#[test]
+fn allowed_masks_are_the_policy_s_pre_screened_sets_and_the_support_bit_holds_still() {
+    let c = config("modules = 12\nsteps = 30\nprescreen = true\nsupport = \"one-hop\"\naction_mask = \"allowed\"");
+    assert_eq!(c.observation_bits(), 19);
+    let mut s = CubeSession::new(c, 5);
+    let mut unsupported = 0;
+    while let Some(m) = s.current() {
+        let o = s.observe(m);
+        let mask = s.mask(m);
+        if o >> 18 & 1 != 0 {
+            unsupported += 1;
+            assert_eq!(mask, ActionSet::EMPTY.with(Action::NOP));
+        } else {
+            assert_eq!(mask, srmr_cubes::prescreened(o));
+        }
+        let a = choose(s.robot(), m, s.t());
+        s.act(a).unwrap();
+    }
+    assert!(unsupported > 0, "some module stood on an unsupported one");
 }

@@ -390,10 +390,11 @@ impl Policy {
                 env.modules()
             }
             (Kind::Cubes(_, p), srmr_env::AnyConfig::Cubes(env)) => {
-                if p[0].space.support != SupportKind::None {
-                    return Err(PyValueError::new_err(
-                        "the policy observes the support bit, which 3D environments do not give yet",
-                    ));
+                if p[0].space != env.space {
+                    return Err(PyValueError::new_err(format!(
+                        "the policy observes {:?} but the environment gives {:?}",
+                        p[0].space, env.space
+                    )));
                 }
                 if env.corners {
                     return Err(PyValueError::new_err(
