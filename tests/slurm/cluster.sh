@@ -104,12 +104,24 @@ down() {
     fi
     stop_one slurmd
     stop_one slurmctld
-    # Another cluster (another STATE_DIR, say) may be using the munged we
-    # started: then leave it running rather than break that cluster.
-    local others
+    # Another cluster (another STATE_DIR's) may be using the munged we
+    # started: then leave it running rather than break that cluster, and
+    # hand its pid record to that cluster's STATE_DIR (if it is one of ours),
+    # so that its `down` stops munged in the end.
+    local others pid other
     others=$(pgrep -r R,S,D -x 'slurmctld|slurmd' 2>/dev/null || true)
     if [[ -n $others ]] && alive_ours munged; then
-        log "other slurm daemons (pids ${others//$'\n'/ }) may use munged (pid $(recorded_pid munged)); leaving it running"
+        pid=$(recorded_pid munged)
+        log "other slurm daemons (pids ${others//$'\n'/ }) may use munged (pid $pid); leaving it running"
+        for other in $others; do
+            other=$(tr '\0' '\n' <"/proc/$other/cmdline" 2>/dev/null | sed -n '/^-f$/{n;p;q}') || true
+            other=$(dirname "${other:-/nonexistent/x}")/pids
+            if [[ $other != "$pids" && -d $other && ! -e $other/munged ]]; then
+                echo "$pid" >"$other/munged"
+                log "handed munged (pid $pid) over to $other"
+                break
+            fi
+        done
         rm -f "$pids/munged"
     fi
     stop_one munged
@@ -206,7 +218,7 @@ start_munge() {
         fail "a munged (pid $oldpid) is running but does not work (munge -n | unmunge fails); not touching it"
     fi
     rm -f /run/munge/munged.pid
-    runuser -u munge -- munged --force >/dev/null 2>&1 </dev/null ||
+    runuser -u munge -- munged --force >/dev/null 2>&1 </dev/null 9>&- ||
         fail "munged did not start (see /var/log/munge/munged.log)"
     local i
     for ((i = 0; i < 50; i++)); do
@@ -296,7 +308,7 @@ start_daemon() {
     local name=$1 pidfile=$state/run/$1.pid i pid=
     shift
     rm -f "$pidfile"
-    "$name" -f "$conf" "$@" </dev/null >>"$state/log/$name.out" 2>&1 ||
+    "$name" -f "$conf" "$@" </dev/null >>"$state/log/$name.out" 2>&1 9>&- ||
         fail "$name did not start"
     for ((i = 0; i < 100; i++)); do
         pid=$(cat "$pidfile" 2>/dev/null || true)
@@ -330,6 +342,13 @@ print_env() {
 
 up() {
     mkdir -p "$pids"
+    # One `up` at a time on this machine (another worktree's test, say), so
+    # that two never pick the same ports or both start a munged. Fd 9 is
+    # closed for the daemons, so the lock ends with this script.
+    if command -v flock >/dev/null; then
+        exec 9>/run/lock/srmr-slurm-up.lock
+        flock -w 300 9 || die "another cluster.sh up has held /run/lock/srmr-slurm-up.lock for 300 s"
+    fi
     install_packages
     PATH=$PATH:/usr/sbin:/sbin
     # Daemons from an earlier `up` on this dir: reuse them if the node is idle,
