@@ -30,6 +30,10 @@ if [[ $cmd == install && $# -eq 1 ]]; then
     aptlog=$(mktemp -t srmr-slurm-apt.XXXXXX)
 else
     [[ ($cmd == up || $cmd == down) && $# -eq 2 && -n $2 ]] || usage
+    if [[ $cmd == down && ! -d $2 ]]; then
+        echo "cluster.sh: no $2: nothing to stop" >&2
+        exit 0
+    fi
     mkdir -p "$2"
     state=$(cd "$2" && pwd -P)
     aptlog=$state/apt.log
@@ -351,9 +355,10 @@ up() {
     fi
     install_packages
     PATH=$PATH:/usr/sbin:/sbin
-    # Daemons from an earlier `up` on this dir: reuse them if the node is idle,
-    # otherwise stop them and start afresh.
-    if alive_ours slurmctld && alive_ours slurmd && munge_works && [[ $(node_state) == idle ]]; then
+    # Daemons from an earlier `up` on this dir: reuse them if the node is up
+    # (idle, or running jobs), otherwise stop them and start afresh.
+    if alive_ours slurmctld && alive_ours slurmd && munge_works &&
+        [[ $(node_state) =~ ^(idle|mix|alloc|comp)$ ]]; then
         log "reusing the running cluster in $state"
         print_env
         return 0
