@@ -202,8 +202,8 @@ mod tests {
         assert_eq!(key("dimensions = 4"), "dimensions");
         assert_eq!(key("dimensions = \"3\""), "dimensions");
         assert_eq!(
-            key("dimensions = 3\nworld = { terrain = \"step\", height = 2 }"),
-            "world"
+            key("dimensions = 3\nworld = { terrain = \"cells\", cells = [] }"),
+            "dimensions"
         );
         assert_eq!(
             key("dimensions = 3\nobservation = \"extended\""),
