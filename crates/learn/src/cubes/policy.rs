@@ -360,17 +360,20 @@ fn noise<R: Rng + ?Sized>(scale: f64, rng: &mut R) -> f64 {
 /// the others) and the running sums a uniform number is compared with.
 /// Every action allowed, this is the plain softmax.
 pub(crate) fn boltzmann(theta: &[f64; A], beta: f64, allowed: u32) -> ([f64; A], [f64; A - 1]) {
-    let on = |a: usize| allowed >> a & 1 != 0;
-    let max = (0..A)
-        .filter(|&a| on(a))
-        .fold(f64::NEG_INFINITY, |m, a| m.max(theta[a]));
-    let e: [f64; A] = std::array::from_fn(|a| {
-        if on(a) {
-            exp(beta * (theta[a] - max))
-        } else {
-            0.0
-        }
-    });
+    let on: [bool; A] = std::array::from_fn(|a| allowed >> a & 1 != 0);
+    let max = (0..A).fold(
+        f64::NEG_INFINITY,
+        |m, a| {
+            if on[a] {
+                m.max(theta[a])
+            } else {
+                m
+            }
+        },
+    );
+    // Every exponential first (so that they vectorize), then the masked out.
+    let e: [f64; A] = std::array::from_fn(|a| exp(beta * (theta[a] - max)));
+    let e: [f64; A] = std::array::from_fn(|a| if on[a] { e[a] } else { 0.0 });
     let total: f64 = e.iter().sum();
     let p = e.map(|v| v / total);
     let mut running = 0.0;
