@@ -14,6 +14,7 @@ use srmr_draw::{
 use srmr_lab::files::{check_distinct, commit_all, Output};
 use srmr_lattice::{stream, Action, Cell, Observer, Robot};
 use std::io::Write;
+use std::path::{Path, PathBuf};
 
 pub fn run(args: &PlayArgs, out: &mut dyn Write) -> Result<()> {
     if let Some(file) = args
@@ -61,21 +62,11 @@ pub fn run(args: &PlayArgs, out: &mut dyn Write) -> Result<()> {
             kept.saturating_mul(robot.len())
         );
     }
-    let named: Vec<(&str, &std::path::Path)> = [
+    let (_, mut outputs) = outputs(&[
         ("--trace", &args.trace),
         ("--svg", &args.svg),
         ("--gif", &args.gif),
-    ]
-    .into_iter()
-    .filter_map(|(flag, p)| Some((flag, p.as_deref()?)))
-    .collect();
-    check_distinct(&named)?;
-    // Every output is checked (and its temporary file made) before the run,
-    // and moved into place only when all are written.
-    let mut outputs = named
-        .iter()
-        .map(|(_, p)| Output::create(p))
-        .collect::<Result<Vec<Output>, _>>()?;
+    ])?;
     let mut rng = stream(seed, 0);
     if permute {
         robot.shuffle_modules(&mut rng);
@@ -210,16 +201,7 @@ fn play_cubes(
             kept.saturating_mul(modules)
         );
     }
-    let named: Vec<(&str, &std::path::Path)> = [("--svg", &args.svg), ("--gif", &args.gif)]
-        .into_iter()
-        .filter_map(|(flag, p)| Some((flag, p.as_deref()?)))
-        .collect();
-    check_distinct(&named)?;
-    // Checked (and their temporary files made) before the run.
-    let mut outputs = named
-        .iter()
-        .map(|(_, p)| Output::create(p))
-        .collect::<Result<Vec<Output>, _>>()?;
+    let (named, mut outputs) = outputs(&[("--svg", &args.svg), ("--gif", &args.gif)])?;
     let mut frames = CubeFrames {
         keep,
         frames: Vec::new(),
@@ -295,6 +277,25 @@ impl srmr_cubes::Observer for CubeFrames {
 }
 
 /// `count` steps from 0 to `steps`, evenly spaced.
+/// Output paths with the flags that named them.
+type Named<'a> = Vec<(&'a str, &'a Path)>;
+
+/// The outputs the flags name, in flag order: checked distinct, and each
+/// checked (its temporary file made) before the run, to be moved into
+/// place only when all are written.
+fn outputs<'a>(flags: &[(&'a str, &'a Option<PathBuf>)]) -> Result<(Named<'a>, Vec<Output>)> {
+    let named: Vec<(&str, &Path)> = flags
+        .iter()
+        .filter_map(|&(flag, p)| Some((flag, p.as_deref()?)))
+        .collect();
+    check_distinct(&named)?;
+    let created = named
+        .iter()
+        .map(|(_, p)| Output::create(p))
+        .collect::<Result<Vec<Output>, _>>()?;
+    Ok((named, created))
+}
+
 fn evenly_spaced(steps: usize, count: usize) -> Vec<usize> {
     let mut v: Vec<usize> = (0..count)
         .map(|k| (k * steps + (count - 1) / 2) / (count - 1))

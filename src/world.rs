@@ -17,15 +17,7 @@ pub fn terrain(spec: &str) -> Result<Terrain> {
 /// The 3D shape file `--world` (or `--shape`) names, if it names one
 /// (`docs/cubes.md` K11: its first line is a layer header).
 pub fn cube_shape(spec: &str) -> Result<Option<CubeShape>> {
-    let path = Path::new(spec);
-    if !path.is_file() {
-        return Ok(None);
-    }
-    let text = srmr_lattice::InputError::read(path, srmr_lattice::limits::MAX_SHAPE_BYTES)?;
-    if !CubeShape::is_cube_text(&text) {
-        return Ok(None);
-    }
-    Ok(Some(CubeShape::parse(&text, spec)?))
+    Ok(CubeShape::read_if_cube(Path::new(spec))?)
 }
 
 /// `--task SPEC`.

@@ -13,7 +13,7 @@
 use crate::action::Cell;
 use crate::robot::{InvalidRobot, Robot, MAX_MODULES};
 use srmr_lattice::limits::{MAX_OBSTACLES, MAX_SHAPE_BYTES};
-use srmr_lattice::InputError;
+use srmr_lattice::{layer_header, InputError};
 use std::collections::HashMap;
 use std::path::Path;
 
@@ -28,25 +28,32 @@ pub struct CubeShape {
     robot: Robot,
 }
 
-/// The layer `K` of a header line `z = K`, if the line is one.
-fn header(line: &str) -> Option<&str> {
-    let rest = line.trim().strip_prefix('z')?.trim_start();
-    Some(rest.strip_prefix('=')?.trim())
-}
-
 impl CubeShape {
     /// Whether text is a 3D shape: its first non-blank line is a layer
     /// header (a 2D shape's first line is a row of cells).
     pub fn is_cube_text(text: &str) -> bool {
         text.lines()
             .find(|l| !l.trim().is_empty())
-            .is_some_and(|l| header(l).is_some())
+            .is_some_and(|l| layer_header(l).is_some())
     }
 
     /// Reads and checks a 3D shape file (at most `MAX_SHAPE_BYTES`).
     pub fn read(path: &Path) -> Result<CubeShape, InputError> {
         let text = InputError::read(path, MAX_SHAPE_BYTES)?;
         CubeShape::parse(&text, &path.display().to_string())
+    }
+
+    /// The 3D shape file at `path`, if `path` names a file that is one (a
+    /// 2D shape file, or no file, is none).
+    pub fn read_if_cube(path: &Path) -> Result<Option<CubeShape>, InputError> {
+        if !path.is_file() {
+            return Ok(None);
+        }
+        let text = InputError::read(path, MAX_SHAPE_BYTES)?;
+        if !CubeShape::is_cube_text(&text) {
+            return Ok(None);
+        }
+        CubeShape::parse(&text, &path.display().to_string()).map(Some)
     }
 
     /// Parses 3D shape text; `file` names the source in errors.
@@ -60,7 +67,7 @@ impl CubeShape {
         let mut layers: Vec<(i32, usize, Vec<usize>)> = Vec::new();
         let mut first_of: HashMap<i32, usize> = HashMap::new();
         for (i, line) in lines.iter().enumerate() {
-            if let Some(value) = header(line) {
+            if let Some(value) = layer_header(line) {
                 let z: i32 = value.parse().ok().filter(|z| (0..MAX_LAYERS).contains(z)).ok_or_else(|| {
                     error(i + 1, format!("layer header `{}`: the layer is a whole number from 0 (the bottom layer, on the ground) to {}", line.trim(), MAX_LAYERS - 1))
                 })?;

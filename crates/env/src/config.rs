@@ -72,6 +72,27 @@ pub struct EnvConfig {
     pub learn: LearnConfig,
 }
 
+/// Takes `action_mask` and `rewards` (both models' keys) out of a table.
+pub(crate) fn take_env_keys(table: &mut toml::Table) -> Result<(MaskKind, RewardTiming), KeyError> {
+    fn take<T: Default + serde::de::DeserializeOwned>(
+        table: &mut toml::Table,
+        key: &str,
+        expected: &str,
+    ) -> Result<T, KeyError> {
+        match table.remove(key) {
+            Some(v) => v.try_into().map_err(|e: toml::de::Error| KeyError {
+                key: key.to_string(),
+                problem: format!("{} (expected {expected})", e.message().trim()),
+            }),
+            None => Ok(T::default()),
+        }
+    }
+    Ok((
+        take(table, "action_mask", "executable or allowed")?,
+        take(table, "rewards", "step or episode")?,
+    ))
+}
+
 impl EnvConfig {
     /// Reads a table of the keys in [`LEARN_KEYS`] (as in a `srmr train`
     /// config, `world` and `task` as tables) and [`ENV_KEYS`]; every key is
@@ -94,25 +115,7 @@ impl EnvConfig {
                 ),
             ));
         }
-        let mut own = |key: &str| table.remove(key);
-        let mask = match own("action_mask") {
-            Some(v) => v.try_into().map_err(|e: toml::de::Error| {
-                bad(
-                    "action_mask",
-                    format!("{} (expected executable or allowed)", e.message().trim()),
-                )
-            })?,
-            None => MaskKind::default(),
-        };
-        let rewards = match own("rewards") {
-            Some(v) => v.try_into().map_err(|e: toml::de::Error| {
-                bad(
-                    "rewards",
-                    format!("{} (expected step or episode)", e.message().trim()),
-                )
-            })?,
-            None => RewardTiming::default(),
-        };
+        let (mask, rewards) = take_env_keys(&mut table)?;
         let mut learn = LearnConfig::default();
         for (key, value) in table {
             learn = learn.with(&key, &value)?;

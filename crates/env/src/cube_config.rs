@@ -1,7 +1,7 @@
 //! The environment of the 3D sliding-cube model (`docs/cubes.md`), and the
 //! `dimensions` key that chooses between the two models.
 
-use crate::config::{EnvConfig, MaskKind, RewardTiming, ENV_KEYS, LEARN_KEYS};
+use crate::config::{take_env_keys, EnvConfig, MaskKind, RewardTiming, ENV_KEYS, LEARN_KEYS};
 use srmr_cubes::Robot;
 use srmr_lattice::{KeyError, Task, TurnOrder};
 use srmr_learn::{LearnConfig, Mode, SupportKind};
@@ -54,26 +54,8 @@ impl CubeConfig {
     /// `observation` is 2D's.
     pub fn from_table(mut table: toml::Table) -> Result<CubeConfig, KeyError> {
         table.remove("dimensions");
-        let mut own = |key: &str| table.remove(key);
-        let mask = match own("action_mask") {
-            Some(v) => v.try_into().map_err(|e: toml::de::Error| {
-                bad(
-                    "action_mask",
-                    format!("{} (expected executable or allowed)", e.message().trim()),
-                )
-            })?,
-            None => MaskKind::default(),
-        };
-        let rewards = match own("rewards") {
-            Some(v) => v.try_into().map_err(|e: toml::de::Error| {
-                bad(
-                    "rewards",
-                    format!("{} (expected step or episode)", e.message().trim()),
-                )
-            })?,
-            None => RewardTiming::default(),
-        };
-        let corners = match own("corners") {
+        let (mask, rewards) = take_env_keys(&mut table)?;
+        let corners = match table.remove("corners") {
             Some(toml::Value::Boolean(b)) => b,
             Some(v) => return Err(bad("corners", format!("expected true or false, not {v}"))),
             None => false,

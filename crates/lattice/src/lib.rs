@@ -61,7 +61,7 @@ pub use input::InputError;
 pub use neighbourhood::{forced_corners, geometric_moves, prescreen, Neighbourhood};
 pub use observe::{ExtendedObservation, Observation, Support};
 pub use robot::{block_cells, InvalidRobot, Robot};
-pub use shape::{Shape, ShapeError};
+pub use shape::{layer_header, Shape, ShapeError};
 pub use task::{Direction, Rewards, Task, TaskSpec, MAX_COORDINATE, MAX_GOAL_CELLS};
 pub use world::{KeyError, Terrain, World, MAX_EXTENT};
 

@@ -15,6 +15,13 @@ use crate::limits::{MAX_MODULES, MAX_OBSTACLES, MAX_SHAPE_BYTES};
 use crate::robot::{InvalidRobot, Robot};
 use std::path::Path;
 
+/// The layer `K` of a 3D shape file's header line `z = K`
+/// (`docs/cubes.md` K11), if the line is one.
+pub fn layer_header(line: &str) -> Option<&str> {
+    let rest = line.trim().strip_prefix('z')?.trim_start();
+    Some(rest.strip_prefix('=')?.trim())
+}
+
 /// A robot read from text. Modules are numbered row by row from the bottom,
 /// West to East (the start block's order).
 #[derive(Clone, Debug)]
@@ -46,12 +53,7 @@ impl Shape {
             return Err(error(1, "no modules: the file has no `#`".into()));
         };
         // A 3D file (docs/cubes.md K11) has layer headers `z = K`, the first first.
-        let is_header = |l: &str| {
-            l.trim()
-                .strip_prefix('z')
-                .is_some_and(|r| r.trim_start().starts_with('='))
-        };
-        if let Some((i, _)) = lines().enumerate().find(|(_, l)| is_header(l)) {
+        if let Some((i, _)) = lines().enumerate().find(|(_, l)| layer_header(l).is_some()) {
             let first = lines().position(|l| !l.trim().is_empty()) == Some(i);
             return Err(error(
                 i + 1,

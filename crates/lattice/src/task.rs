@@ -61,6 +61,21 @@ impl Default for Direction {
     }
 }
 
+/// A point given in a task, at most `MAX_COORDINATE` from 0.
+fn near(key: &str, v: [i32; 2]) -> Result<(), KeyError> {
+    if v.iter().all(|c| c.unsigned_abs() <= MAX_COORDINATE as u32) {
+        Ok(())
+    } else {
+        Err(bad(
+            key,
+            format!(
+                "[{}, {}]: coordinates are at most {MAX_COORDINATE} from 0",
+                v[0], v[1]
+            ),
+        ))
+    }
+}
+
 fn bad(key: &str, problem: impl Into<String>) -> KeyError {
     KeyError {
         key: format!("task.{key}"),
@@ -194,24 +209,34 @@ impl TaskSpec {
         *self == TaskSpec::default()
     }
 
+    /// The goal region `min..=max` (`max` defaults to `min`), checked on its
+    /// own: coordinates in range, `max` North-East of `min`, not too many
+    /// cells; whether any of them is free is for [`TaskSpec::resolve`].
+    pub fn goal(min: [i32; 2], max: Option<[i32; 2]>) -> Result<Task, KeyError> {
+        let max = max.unwrap_or(min);
+        near("min", min)?;
+        near("max", max)?;
+        if max[0] < min[0] || max[1] < min[1] {
+            return Err(bad("max", "must be North-East of `min` (or equal)"));
+        }
+        let side = |k: usize| i64::from(max[k]) - i64::from(min[k]) + 1;
+        if side(0) * side(1) > MAX_GOAL_CELLS {
+            return Err(bad(
+                "max",
+                format!("the region has more than {MAX_GOAL_CELLS} cells"),
+            ));
+        }
+        Ok(Task::Goal {
+            min: Cell::new(min[0], min[1]),
+            max: Cell::new(max[0], max[1]),
+        })
+    }
+
     /// The task for a robot starting on `start` among `obstacles`, checked:
     /// a goal must have a free cell, a target shape one cell per module,
     /// none on an obstacle or below the ground.
     pub fn resolve(&self, start: &[Cell], obstacles: &[Cell]) -> Result<Task, KeyError> {
         let blocked = |c: &Cell| c.y < 0 || obstacles.binary_search(c).is_ok();
-        let near = |key: &str, v: [i32; 2]| {
-            if v.iter().all(|c| c.unsigned_abs() <= MAX_COORDINATE as u32) {
-                Ok(())
-            } else {
-                Err(bad(
-                    key,
-                    format!(
-                        "[{}, {}]: coordinates are at most {MAX_COORDINATE} from 0",
-                        v[0], v[1]
-                    ),
-                ))
-            }
-        };
         match self {
             TaskSpec::Locomotion { direction } => {
                 let (x, y) = match direction {
@@ -244,21 +269,12 @@ impl TaskSpec {
                 })
             }
             TaskSpec::Goal { min, max } => {
-                let max = max.unwrap_or(*min);
-                near("min", *min)?;
-                near("max", max)?;
-                if max[0] < min[0] || max[1] < min[1] {
-                    return Err(bad("max", "must be North-East of `min` (or equal)"));
-                }
-                let side = |k: usize| i64::from(max[k]) - i64::from(min[k]) + 1;
-                if side(0) * side(1) > MAX_GOAL_CELLS {
-                    return Err(bad(
-                        "max",
-                        format!("the region has more than {MAX_GOAL_CELLS} cells"),
-                    ));
-                }
-                let free = (min[0]..=max[0])
-                    .flat_map(|x| (min[1]..=max[1]).map(move |y| Cell::new(x, y)))
+                let goal = TaskSpec::goal(*min, *max)?;
+                let Task::Goal { min, max } = goal else {
+                    unreachable!("a goal")
+                };
+                let free = (min.x..=max.x)
+                    .flat_map(|x| (min.y..=max.y).map(move |y| Cell::new(x, y)))
                     .any(|c| !blocked(&c));
                 if !free {
                     return Err(bad(
@@ -266,10 +282,7 @@ impl TaskSpec {
                         "the goal is inside an obstacle or the ground: no cell of it is free",
                     ));
                 }
-                Ok(Task::Goal {
-                    min: Cell::new(min[0], min[1]),
-                    max: Cell::new(max[0], max[1]),
-                })
+                Ok(goal)
             }
             TaskSpec::Shape {
                 cells,

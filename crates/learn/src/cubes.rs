@@ -85,23 +85,54 @@ pub fn run_cubes<R: Rng + ?Sized, O: srmr_cubes::Observer>(
     rng: &mut R,
     observer: &mut O,
 ) -> CubeRun {
-    let mut policies = policies.to_vec();
     if policies.len() > 1 {
         robot.shuffle_modules(rng);
     }
     let start = robot.cells().to_vec();
-    let mut actor = Actor {
-        policies: &mut policies,
-        init: 0.0,
-        learning: false,
-    };
-    let result = episode.run(robot, &mut actor, rng, observer);
+    let result = run_sampled(Some(policies), robot, episode, rng, observer);
     let reward = if task.is_east() {
         result.reward()
     } else {
         task::cube_rewards(task, &start, robot.cells()).robot
     };
     CubeRun { result, reward }
+}
+
+/// Runs `policies` as they are (sampled at their beta, nothing learned),
+/// or, with none, the random controller.
+fn run_sampled<R: Rng + ?Sized, O: srmr_cubes::Observer>(
+    policies: Option<&[CubePolicy]>,
+    robot: &mut Robot,
+    episode: &Episode,
+    rng: &mut R,
+    observer: &mut O,
+) -> srmr_cubes::EpisodeResult {
+    match policies {
+        Some(p) => {
+            let mut p = p.to_vec();
+            let mut actor = Actor {
+                policies: &mut p,
+                init: 0.0,
+                learning: false,
+            };
+            episode.run(robot, &mut actor, rng, observer)
+        }
+        None => episode.run(robot, &mut srmr_cubes::Uniform, rng, observer),
+    }
+}
+
+/// The start of a test run: `start`, its modules permuted over the cells
+/// for distributed policies.
+fn test_start<R: Rng + ?Sized>(
+    policies: Option<&[CubePolicy]>,
+    start: &Robot,
+    rng: &mut R,
+) -> Robot {
+    let mut robot = start.clone();
+    if policies.is_some_and(|p| p.len() > 1) {
+        robot.shuffle_modules(rng);
+    }
+    robot
 }
 
 /// Test runs: the reward of each of `runs` runs of `steps` steps from
@@ -229,15 +260,11 @@ pub fn test_cube_runs(
     seed: u64,
 ) -> Vec<crate::TestRun> {
     use crate::evaluate::{advance_windows, is_recurrent, is_stuck, RECURRENCE_FACTOR};
-    let permute = policies.is_some_and(|p| p.len() > 1);
     let steps = protocol.steps;
     (0..protocol.runs)
         .map(|k| {
             let mut rng = srmr_lattice::stream(seed, 2 * k);
-            let mut robot = start.clone();
-            if permute {
-                robot.shuffle_modules(&mut rng);
-            }
+            let mut robot = test_start(policies, start, &mut rng);
             let mut watch = Watch {
                 task,
                 steps,
@@ -249,27 +276,11 @@ pub fn test_cube_runs(
                 steps: RECURRENCE_FACTOR * steps,
                 order: protocol.order,
             };
-            match policies {
-                Some(p) => {
-                    let mut p = p.to_vec();
-                    let mut actor = Actor {
-                        policies: &mut p,
-                        init: 0.0,
-                        learning: false,
-                    };
-                    long.run(&mut robot, &mut actor, &mut rng, &mut watch);
-                }
-                None => {
-                    long.run(&mut robot, &mut srmr_cubes::Uniform, &mut rng, &mut watch);
-                }
-            }
+            run_sampled(policies, &mut robot, &long, &mut rng, &mut watch);
             let c = &watch.progress;
             let advances = advance_windows(steps).map(|w| c[c.len() - 1] - c[c.len() - 1 - w]);
             let mut rng = srmr_lattice::stream(seed, 2 * k + 1);
-            let mut robot = start.clone();
-            if permute {
-                robot.shuffle_modules(&mut rng);
-            }
+            let mut robot = test_start(policies, start, &mut rng);
             let mut stall = Stall::default();
             let episode = Episode {
                 steps,
@@ -305,26 +316,10 @@ pub(crate) fn replay_cube_test_run<O: srmr_cubes::Observer>(
     observer: &mut O,
 ) {
     let mut rng = srmr_lattice::stream(seed, 2 * k);
-    let mut robot = start.clone();
-    if policies.is_some_and(|p| p.len() > 1) {
-        robot.shuffle_modules(&mut rng);
-    }
+    let mut robot = test_start(policies, start, &mut rng);
     let episode = Episode {
         steps: protocol.steps,
         order: protocol.order,
     };
-    match policies {
-        Some(p) => {
-            let mut p = p.to_vec();
-            let mut actor = Actor {
-                policies: &mut p,
-                init: 0.0,
-                learning: false,
-            };
-            episode.run(&mut robot, &mut actor, &mut rng, observer);
-        }
-        None => {
-            episode.run(&mut robot, &mut srmr_cubes::Uniform, &mut rng, observer);
-        }
-    }
+    run_sampled(policies, &mut robot, &episode, &mut rng, observer);
 }

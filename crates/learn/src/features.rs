@@ -46,9 +46,14 @@ pub fn standard_masks() -> Vec<Mask> {
         ("bottom side", SE | S | SW),
         ("west side", SW | W | NW),
     ];
+    full_and_empty(groups.iter().map(|&(name, bits)| (name.to_string(), bits)))
+}
+
+/// Each named group of cells as two masks: all full, then all empty.
+pub(crate) fn full_and_empty(groups: impl IntoIterator<Item = (String, u32)>) -> Vec<Mask> {
     groups
-        .iter()
-        .flat_map(|&(name, bits)| {
+        .into_iter()
+        .flat_map(|(name, bits)| {
             [
                 Mask {
                     name: format!("{name} full"),

@@ -129,17 +129,7 @@ fn table_with_task(mut table: toml::Table) -> PyResult<toml::Table> {
 
 /// The 3D shape file a `world` string names, if it names one.
 fn cube_shape(spec: &str) -> PyResult<Option<srmr_cubes::CubeShape>> {
-    let path = std::path::Path::new(spec);
-    if !path.is_file() {
-        return Ok(None);
-    }
-    let text = srmr_lattice::InputError::read(path, srmr_lattice::limits::MAX_SHAPE_BYTES)
-        .map_err(|e| PyValueError::new_err(e.to_string()))?;
-    if !srmr_cubes::CubeShape::is_cube_text(&text) {
-        return Ok(None);
-    }
-    srmr_cubes::CubeShape::parse(&text, spec)
-        .map(Some)
+    srmr_cubes::CubeShape::read_if_cube(std::path::Path::new(spec))
         .map_err(|e| PyValueError::new_err(e.to_string()))
 }
 

@@ -5,7 +5,7 @@
 //! 2D's 3-cell sides) and each **face**, all full and all empty: 24 + 12 +
 //! 12 = 48 masks, 912 features.
 
-use crate::features::Mask;
+use crate::features::{full_and_empty, Mask};
 use srmr_cubes::{Action, EDGES, FACES};
 
 /// The observation bit of action `k`'s cell (K4).
@@ -35,23 +35,7 @@ pub fn cube_masks() -> Vec<Mask> {
         let face = Action::face(k).index();
         groups.push((format!("{} face", name(face)), cell(face)));
     }
-    groups
-        .into_iter()
-        .flat_map(|(name, bits)| {
-            [
-                Mask {
-                    name: format!("{name} full"),
-                    set: bits,
-                    clear: 0,
-                },
-                Mask {
-                    name: format!("{name} empty"),
-                    set: 0,
-                    clear: bits,
-                },
-            ]
-        })
-        .collect()
+    full_and_empty(groups)
 }
 
 #[cfg(test)]

@@ -21,33 +21,8 @@ fn planar(cells: &[Cell]) -> Vec<srmr_lattice::Cell> {
 pub fn cube_task(spec: &TaskSpec) -> Result<Task, String> {
     match spec {
         TaskSpec::Locomotion { .. } => spec.resolve(&[], &[]).map_err(|e| e.to_string()),
-        TaskSpec::Goal { min, max } => {
-            let max = max.unwrap_or(*min);
-            let limit = srmr_lattice::MAX_COORDINATE;
-            if min
-                .iter()
-                .chain(&max)
-                .any(|v| v.unsigned_abs() > limit as u32)
-            {
-                return Err(format!(
-                    "`task`: goal coordinates are at most {limit} from 0"
-                ));
-            }
-            if max[0] < min[0] || max[1] < min[1] {
-                return Err("`task.max`: must be North-East of `min` (or equal)".into());
-            }
-            let side = |k: usize| i64::from(max[k]) - i64::from(min[k]) + 1;
-            if side(0) * side(1) > srmr_lattice::MAX_GOAL_CELLS {
-                return Err(format!(
-                    "`task.max`: the region has more than {} columns",
-                    srmr_lattice::MAX_GOAL_CELLS
-                ));
-            }
-            Ok(Task::Goal {
-                min: srmr_lattice::Cell::new(min[0], min[1]),
-                max: srmr_lattice::Cell::new(max[0], max[1]),
-            })
-        }
+        // Any height will do: no cell of the region is checked for being free.
+        TaskSpec::Goal { min, max } => TaskSpec::goal(*min, *max).map_err(|e| e.to_string()),
         TaskSpec::Shape { .. } => Err(
             "a target shape is a 2D task; 3D robots roll along a direction or reach a goal".into(),
         ),

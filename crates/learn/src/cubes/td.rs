@@ -90,7 +90,11 @@ pub(crate) fn train_td(config: &LearnConfig, seed: u64) -> CubeTrained {
         (td.alpha, td.beta) = (alpha.at(e), beta.at(e));
         td.pending = vec![None; config.modules];
         let mut robot = start.clone();
-        let start_cells = robot.cells().to_vec();
+        let start_cells = if td.task.is_east() {
+            Vec::new()
+        } else {
+            robot.cells().to_vec()
+        };
         let result = episode.run(&mut robot, &mut td, &mut rng, &mut ());
         for (m, pending) in std::mem::take(&mut td.pending).into_iter().enumerate() {
             if let Some((o, a, from)) = pending {
