@@ -45,6 +45,9 @@ pub enum Command {
     Reproduce(ReproduceArgs),
     /// Build the report from the trials in a results directory.
     Report(ReportArgs),
+    /// Trials done, shards running and trials missing in a results directory
+    /// filled by any number of jobs (local shards or Slurm tasks).
+    Status(StatusArgs),
     /// Sensitivity sweep: train with config keys set to each value of a grid,
     /// several trials per point, and write a table and plot per key.
     Sweep(SweepArgs),
@@ -281,6 +284,12 @@ pub struct ReproduceArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Run the trials only; `srmr report DIR` builds the report later (as
+    /// the report job of `--slurm` does).
+    #[arg(long)]
+    pub no_report: bool,
+    #[command(flatten)]
+    pub slurm: SlurmArgs,
 }
 
 #[derive(Args, Debug)]
@@ -306,6 +315,12 @@ pub struct SweepArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Run the trials only; `srmr report DIR` builds the report later (as
+    /// the report job of `--slurm` does).
+    #[arg(long)]
+    pub no_report: bool,
+    #[command(flatten)]
+    pub slurm: SlurmArgs,
 }
 
 #[derive(Args, Debug)]
@@ -331,6 +346,58 @@ pub struct AdaptArgs {
     /// Check the config and its changes, print the plan, and learn nothing.
     #[arg(long)]
     pub check: bool,
+}
+
+/// Submitting to Slurm (docs/slurm.md).
+#[derive(Args, Debug)]
+pub struct SlurmArgs {
+    /// Submit the trials to Slurm as a job array over shards, and a report
+    /// job after it; run again after a failure to submit only what is missing.
+    #[arg(long, conflicts_with_all = ["threads", "shard", "no_report"], help_heading = "Slurm")]
+    pub slurm: bool,
+    /// Tasks in the job array (the shard count), at most 1,000
+    /// [default: one a trial, at most 100].
+    #[arg(long, value_name = "N", requires = "slurm", help_heading = "Slurm")]
+    pub array: Option<usize>,
+    /// Partition of both jobs (sbatch --partition).
+    #[arg(long, value_name = "NAME", requires = "slurm", help_heading = "Slurm")]
+    pub partition: Option<String>,
+    /// Time limit of each task and of the report job (sbatch --time), e.g. 2:00:00.
+    #[arg(long, value_name = "TIME", requires = "slurm", help_heading = "Slurm")]
+    pub time: Option<String>,
+    /// CPUs of each task: it runs that many trials at once.
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 1,
+        requires = "slurm",
+        help_heading = "Slurm"
+    )]
+    pub cpus_per_task: usize,
+    /// An extra `#SBATCH` line for both scripts, e.g. `--sbatch=--mem=4G` (repeatable).
+    #[arg(
+        long = "sbatch",
+        value_name = "OPTION",
+        requires = "slurm",
+        allow_hyphen_values = true,
+        help_heading = "Slurm"
+    )]
+    pub sbatch: Vec<String>,
+    /// Print the scripts and the sbatch commands; submit and write nothing.
+    #[arg(long, requires = "slurm", help_heading = "Slurm")]
+    pub dry_run: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct StatusArgs {
+    /// A results directory (of `srmr reproduce` or `srmr sweep`).
+    pub dir: PathBuf,
+    /// Count per shard of N [default: the last Slurm round's, or the running shards'].
+    #[arg(long, value_name = "N")]
+    pub shards: Option<usize>,
+    /// Print the status as JSON.
+    #[arg(long)]
+    pub json: bool,
 }
 
 #[derive(Args, Debug)]

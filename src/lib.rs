@@ -25,6 +25,8 @@ mod progress;
 mod reproduce;
 mod rules;
 mod run;
+mod slurm;
+mod status;
 mod sweep;
 mod train;
 mod world;
@@ -64,6 +66,7 @@ where
         cli::Command::Rules(args) => rules::run(args, out),
         cli::Command::Reproduce(args) => reproduce::run(args, out),
         cli::Command::Report(args) => reproduce::report(args, out),
+        cli::Command::Status(args) => status::run(args, out),
         cli::Command::Sweep(args) => sweep::run(args, out),
         cli::Command::World(args) => world::run(args, out),
         cli::Command::Export(args) => export::run(args, out),

@@ -7,6 +7,7 @@ fn main() -> ExitCode {
     // stay, unfinished ones are removed, and none is moved into place after.
     let _ = ctrlc::set_handler(|| {
         let _held = srmr_lab::files::abandon_all();
+        srmr_lab::shards::release_all();
         eprintln!("\nsrmr: interrupted; finished files are kept, unfinished ones removed");
         std::process::exit(130);
     });

@@ -4,8 +4,10 @@
 use crate::cli::{ReportArgs, ReproduceArgs};
 use crate::limits::MAX_THREADS;
 use crate::progress;
+use crate::slurm;
 use anyhow::{anyhow, bail, Context, Result};
 use srmr_lab::paper::PaperResults;
+use srmr_lab::shards::{self, Claim, PlanFile};
 use srmr_lab::{
     pilot_jobs, plan, read_catalogue, report, run as run_jobs, store, tuning, Experiment, Job,
     ReportSummary, Scale, Tuning,
@@ -13,7 +15,7 @@ use srmr_lab::{
 use srmr_lattice::limits::MAX_TEXT_BYTES;
 use srmr_lattice::InputError;
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 fn paper_results(catalogue: &Path) -> Result<PaperResults> {
     let path = catalogue.join("paper-results.toml");
@@ -68,6 +70,11 @@ pub fn run(args: &ReproduceArgs, out: &mut dyn Write) -> Result<()> {
         .map_err(|e: String| anyhow!("--scale: {e}"))?;
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
     let threads = threads(args.threads)?;
+    let slurm = args
+        .slurm
+        .slurm
+        .then(|| slurm::Options::check(&args.slurm))
+        .transpose()?;
     let experiments = select(read_catalogue(&args.catalogue, scale)?, &args.ids)?;
     let tunings = tuning::read(&args.catalogue.join("tuning.toml"), scale)?;
     let paper = paper_results(&args.catalogue)?;
@@ -75,11 +82,18 @@ pub fn run(args: &ReproduceArgs, out: &mut dyn Write) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| Path::new("results").join(scale.to_string()));
+    if dir.join("sweep.toml").is_file() {
+        bail!(
+            "{}: a results directory of `srmr sweep`, not of `srmr reproduce`; use another --out",
+            dir.display()
+        );
+    }
     let mut jobs = plan(&experiments, args.sweeps);
     if args.pilot {
         jobs.extend(pilot_jobs(&tunings));
     }
     let batch = Batch {
+        command: "reproduce",
         dir: &dir,
         scale,
         experiments: &experiments,
@@ -87,12 +101,67 @@ pub fn run(args: &ReproduceArgs, out: &mut dyn Write) -> Result<()> {
         shard,
         threads,
         quiet: args.quiet,
+        report: !args.no_report,
     };
-    batch.run(out, &paper, &tunings)
+    let Some(options) = slurm else {
+        return batch.run(out, &paper, &tunings);
+    };
+    let (dir, catalogue) = (absolute(&dir)?, absolute(&args.catalogue)?);
+    let mut task = vec![program()?, "reproduce".into()];
+    task.extend(args.ids.iter().cloned());
+    for (flag, value) in [
+        ("--scale", scale.to_string()),
+        ("--catalogue", path_text(&catalogue)?),
+        ("--out", path_text(&dir)?),
+    ] {
+        task.extend([flag.to_string(), value]);
+    }
+    task.extend(
+        [
+            (args.pilot, "--pilot"),
+            (args.sweeps, "--sweeps"),
+            (true, "--quiet"),
+            (true, "--no-report"),
+        ]
+        .into_iter()
+        .filter(|(on, _)| *on)
+        .map(|(_, f)| f.to_string()),
+    );
+    let report = vec![
+        program()?,
+        "report".into(),
+        path_text(&dir)?,
+        "--catalogue".into(),
+        path_text(&catalogue)?,
+    ];
+    batch.submit(&options, "srmr-reproduce", task, report, out)
+}
+
+/// A path made absolute (not resolving links), for scripts run elsewhere.
+pub fn absolute(path: &Path) -> Result<PathBuf> {
+    std::path::absolute(path)
+        .with_context(|| format!("{}: cannot make it absolute", path.display()))
+}
+
+/// A path as text, for a script.
+pub fn path_text(path: &Path) -> Result<String> {
+    path.to_str().map(str::to_string).ok_or_else(|| {
+        anyhow!(
+            "{}: not valid UTF-8, cannot go into a script",
+            path.display()
+        )
+    })
+}
+
+/// This srmr's executable, for the tasks to run.
+pub fn program() -> Result<String> {
+    path_text(&std::env::current_exe().context("cannot find srmr's own executable")?)
 }
 
 /// Trials to run into a results directory, and the report to write after.
 pub struct Batch<'a> {
+    /// The command planning them (`reproduce` or `sweep`), for the plan file.
+    pub command: &'static str,
     pub dir: &'a Path,
     pub scale: Scale,
     pub experiments: &'a [Experiment],
@@ -100,25 +169,59 @@ pub struct Batch<'a> {
     pub shard: Option<(usize, usize)>,
     pub threads: usize,
     pub quiet: bool,
+    /// Write the report after (not when a report job will).
+    pub report: bool,
 }
 
 impl Batch<'_> {
-    /// Opens the directory (refusing one made by another definition), runs
-    /// this shard's trials not yet there, and writes the report.
-    pub fn run(self, out: &mut dyn Write, paper: &PaperResults, tunings: &[Tuning]) -> Result<()> {
-        let dir = self.dir;
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("{}: cannot create the results directory", dir.display()))?;
-        store::open(dir, self.scale, self.experiments)?;
-        let mut jobs = self.jobs;
-        if let Some((i, n)) = self.shard {
-            jobs = jobs
-                .into_iter()
-                .enumerate()
-                .filter(|(k, _)| k % n == i)
-                .map(|(_, j)| j)
-                .collect();
+    /// Opens the directory (refusing one made by another definition) and
+    /// writes the plan, or with `dry_run` only checks that it could.
+    fn open(&self, dry_run: bool) -> Result<PlanFile> {
+        let plan = PlanFile::of(self.command, &self.jobs);
+        if dry_run {
+            store::check(self.dir, self.scale, self.experiments)?;
+            return Ok(plan);
         }
+        std::fs::create_dir_all(self.dir).with_context(|| {
+            format!(
+                "{}: cannot create the results directory",
+                self.dir.display()
+            )
+        })?;
+        store::open(self.dir, self.scale, self.experiments)?;
+        plan.write(self.dir)?;
+        Ok(plan)
+    }
+
+    /// Submits the trials to Slurm (`--slurm`) instead of running them.
+    pub fn submit(
+        self,
+        options: &slurm::Options,
+        name: &str,
+        task: Vec<String>,
+        report: Vec<String>,
+        out: &mut dyn Write,
+    ) -> Result<()> {
+        let plan = self.open(options.dry_run)?;
+        let dir = absolute(self.dir)?;
+        let submission = slurm::Submission {
+            dir: &dir,
+            name,
+            task,
+            report,
+            plan: &plan,
+        };
+        slurm::submit(submission, options, out)
+    }
+
+    /// Opens the directory, runs this shard's trials not yet there (marking
+    /// the shard as running meanwhile), and writes the report.
+    pub fn run(self, out: &mut dyn Write, paper: &PaperResults, tunings: &[Tuning]) -> Result<()> {
+        self.open(false)?;
+        let dir = self.dir;
+        let (i, n) = self.shard.unwrap_or((0, 1));
+        let _claim = Claim::take(dir, i, n)?;
+        let jobs = shards::shard(self.jobs, i, n);
         let bar = progress::bar(
             jobs.len() as u64,
             "{bar:40} {pos}/{len} trials of {msg}, {elapsed} (eta {eta})",
@@ -131,19 +234,28 @@ impl Batch<'_> {
         for s in &summary.replaced {
             writeln!(out, "ran again: {}: {}", s.path.display(), s.reason)?;
         }
-        let written = report::write(dir, self.experiments, paper, tunings)?;
+        let written = match self.report {
+            true => Some(report::write(dir, self.experiments, paper, tunings)?),
+            false => None,
+        };
         writeln!(
             out,
-            "{} trials run, {} already there ({} experiments, scale {}) in {:.1} s on {} threads; report: {}",
+            "{} trials run, {} already there ({} experiments, scale {}) in {:.1} s on {} threads; {}",
             summary.ran,
             jobs.len() - summary.ran,
             self.experiments.len(),
             self.scale,
             started.elapsed().as_secs_f64(),
             self.threads,
-            dir.join("report.md").display()
+            match written {
+                Some(_) => format!("report: {}", dir.join("report.md").display()),
+                None => format!("no report (`srmr report {}` builds it)", dir.display()),
+            }
         )?;
-        say_missing(out, &written)
+        match written {
+            Some(w) => say_missing(out, &w),
+            None => Ok(()),
+        }
     }
 }
 

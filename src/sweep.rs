@@ -4,7 +4,7 @@
 
 use crate::cli::SweepArgs;
 use crate::config;
-use crate::reproduce::{parse_shard, threads, Batch};
+use crate::reproduce::{absolute, parse_shard, path_text, program, threads, Batch};
 use anyhow::{anyhow, bail, Result};
 use srmr_lab::catalogue::MAX_TRIALS;
 use srmr_lab::paper::PaperResults;
@@ -58,6 +58,12 @@ pub fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<()> {
     let base = config::load(args.config.as_deref(), &[])?;
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
     let threads = threads(args.threads)?;
+    let slurm = args
+        .slurm
+        .slurm
+        .then(|| crate::slurm::Options::check(&args.slurm))
+        .transpose()?;
+    let dry_run = slurm.as_ref().is_some_and(|o| o.dry_run);
     if !(1..=MAX_TRIALS).contains(&args.trials) {
         bail!(
             "--trials must be from 1 to {MAX_TRIALS}, not {}",
@@ -116,12 +122,14 @@ pub fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<()> {
     let experiment = Experiment::parse(&text, &path.display().to_string(), Scale::Paper)?;
     let experiments = [experiment];
     let jobs = plan(&experiments, true);
-    std::fs::create_dir_all(&args.out).map_err(|e| {
-        anyhow!(
-            "{}: cannot create the results directory: {e}",
-            args.out.display()
-        )
-    })?;
+    if !dry_run {
+        std::fs::create_dir_all(&args.out).map_err(|e| {
+            anyhow!(
+                "{}: cannot create the results directory: {e}",
+                args.out.display()
+            )
+        })?;
+    }
     // A directory of another sweep (or of `reproduce`) is refused before anything is written.
     if path.is_file() {
         let old = InputError::read(&path, MAX_TEXT_BYTES)?;
@@ -137,9 +145,12 @@ pub fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<()> {
             args.out.display()
         );
     }
-    srmr_lab::store::open(&args.out, Scale::Paper, &experiments)?;
-    srmr_lab::files::write_atomic(&path, text.as_bytes())?;
-    Batch {
+    if !dry_run {
+        srmr_lab::store::open(&args.out, Scale::Paper, &experiments)?;
+        srmr_lab::files::write_atomic(&path, text.as_bytes())?;
+    }
+    let batch = Batch {
+        command: "sweep",
         dir: &args.out,
         scale: Scale::Paper,
         experiments: &experiments,
@@ -147,6 +158,26 @@ pub fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<()> {
         shard,
         threads,
         quiet: args.quiet,
+        report: !args.no_report,
+    };
+    let Some(options) = slurm else {
+        return batch.run(out, &PaperResults::none(), &[]);
+    };
+    let dir = absolute(&args.out)?;
+    let mut task = vec![program()?, "sweep".into()];
+    if let Some(config) = &args.config {
+        task.push(path_text(&absolute(config)?)?);
     }
-    .run(out, &PaperResults::none(), &[])
+    for g in &args.grid {
+        task.extend(["--grid".into(), g.clone()]);
+    }
+    task.extend([
+        "--trials".into(),
+        args.trials.to_string(),
+        "--out".into(),
+        path_text(&dir)?,
+    ]);
+    task.extend(["--quiet".into(), "--no-report".into()]);
+    let report = vec![program()?, "report".into(), path_text(&dir)?];
+    batch.submit(&options, "srmr-sweep", task, report, out)
 }

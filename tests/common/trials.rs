@@ -1,6 +1,8 @@
 //! Trial files of a results directory, for the tests that kill and resume
 //! sweeps (`#[path]`-included: no allocator cap, unlike `common`).
 
+#![allow(dead_code)]
+
 use std::collections::BTreeMap;
 use std::path::Path;
 

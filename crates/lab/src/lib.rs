@@ -13,6 +13,8 @@
 //!   their trial.
 //! - [`adapt::run`]: an adaptation trial's three arms (keep learning,
 //!   freeze, from scratch) and their measures (`docs/adapt.md`).
+//! - [`shards`]: a directory filled by many jobs at once: the plan each
+//!   was given, claims on the shards being run, and [`shards::status`].
 //! - [`files`]: outputs written atomically, all at once, and abandoned
 //!   cleanly on Ctrl-C.
 
@@ -24,6 +26,7 @@ mod films;
 pub mod paper;
 pub mod report;
 pub mod sensitivity;
+pub mod shards;
 pub mod store;
 pub mod sweep;
 pub mod tuning;

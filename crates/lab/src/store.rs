@@ -138,6 +138,23 @@ pub fn read_manifest(path: &Path) -> Result<Manifest, StoreError> {
 /// Opens (or starts) a results directory for these experiments, refusing
 /// one made by another version, scale, or definition of an experiment.
 pub fn open(dir: &Path, scale: Scale, experiments: &[Experiment]) -> Result<Manifest, StoreError> {
+    let (manifest, changed) = check(dir, scale, experiments)?;
+    if changed {
+        write_atomic(
+            &dir.join("manifest.json"),
+            (serde_json::to_string_pretty(&manifest).expect("serializes") + "\n").as_bytes(),
+        )?;
+    }
+    Ok(manifest)
+}
+
+/// What [`open`] would refuse, without writing anything: the manifest
+/// the directory would have, and whether that differs from the one there.
+pub fn check(
+    dir: &Path,
+    scale: Scale,
+    experiments: &[Experiment],
+) -> Result<(Manifest, bool), StoreError> {
     let path = dir.join("manifest.json");
     let mut manifest = match path.exists() {
         true => {
@@ -185,11 +202,5 @@ pub fn open(dir: &Path, scale: Scale, experiments: &[Experiment]) -> Result<Mani
             }
         }
     }
-    if changed {
-        write_atomic(
-            &path,
-            (serde_json::to_string_pretty(&manifest).expect("serializes") + "\n").as_bytes(),
-        )?;
-    }
-    Ok(manifest)
+    Ok((manifest, changed))
 }
