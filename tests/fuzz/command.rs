@@ -349,6 +349,15 @@ pub fn command_line() -> impl Strategy<Value = Vec<Arg>> {
             flag("--trials", count(2, srmr_lab::catalogue::MAX_TRIALS)).boxed(),
             flag("--threads", count(2, srmr::MAX_THREADS as u64)).boxed(),
             flag("--shard", text_arg(&["0/2", "1/2", "2/2", "a/b"])).boxed(),
+            // Submits nothing, needs no Slurm; the other Slurm flags alone
+            // are usage errors.
+            Just(vec![
+                Arg::Text("--slurm".into()),
+                Arg::Text("--dry-run".into()),
+            ])
+            .boxed(),
+            flag("--array", count(4, 2_000)).boxed(),
+            flag("--time", text_arg(&["30", "1-12:00:00", "soon", ""])).boxed(),
         ]),
         prop_oneof![
             Just(Arg::Output("sweep")),
@@ -380,6 +389,11 @@ pub fn command_line() -> impl Strategy<Value = Vec<Arg>> {
             Arg::Catalogue
         ]),
         Just(vec![Arg::Text("report".into()), Arg::Missing]),
+    ];
+    let status = prop_oneof![
+        Just(vec![Arg::Text("status".into()), Arg::Results]),
+        Just(vec![Arg::Text("status".into()), Arg::Folder]),
+        Just(vec![Arg::Text("status".into()), Arg::Missing]),
     ];
     let export = (
         input(Kind::Policy),
@@ -449,6 +463,7 @@ pub fn command_line() -> impl Strategy<Value = Vec<Arg>> {
         1 => reproduce,
         1 => sweep,
         1 => report,
+        1 => status,
         1 => export,
         2 => adapt,
         1 => odd,

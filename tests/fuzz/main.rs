@@ -1,7 +1,7 @@
 //! Fuzzing every reader and the command line (property-based, with
 //! proptest): generated and mutated shape, rule, config, policy, trial,
-//! manifest, catalogue and paper-results files, and generated argument
-//! lists, run in process. Every input must be handled as promised: accepted
+//! manifest, plan, Slurm-round, claim, catalogue and paper-results files,
+//! and generated argument lists, run in process. Every input must be handled as promised: accepted
 //! or refused with `file:line: what` (status 2), never a panic, an
 //! allocation past 1 GiB (the allocator refuses it, and the process
 //! aborts), a run past 10 s, or a replaced or half-written output.
@@ -275,6 +275,43 @@ proptest! {
             prop_assert!(snapshot(dir.path()) == before, "a failed run changed files: {argv:?}\n{}", ran.err);
         }
         prop_assert!(leftovers(dir.path()).is_empty(), "{argv:?}: {:?}", leftovers(dir.path()));
+    }
+}
+
+proptest! {
+    // A fifth of the cases: three small JSON readers, each case a directory copy.
+    #![proptest_config(Config { cases: config().cases / 5, ..config() })]
+
+    #[test]
+    fn status_files(
+        plan in mutated(&seeds().plans),
+        jobs in prop_oneof![3 => Just(None), 1 => mutated(&seeds().jobs).prop_map(Some)],
+        claim in prop_oneof![3 => Just(None), 1 => mutated(&seeds().claims).prop_map(Some)],
+    ) {
+        let dir = tempfile::tempdir().unwrap();
+        let results = dir.path().join("r");
+        copy_dir(&seeds().results, &results);
+        std::fs::write(results.join("plan.json"), &plan).unwrap();
+        for (file, bytes) in [("slurm/jobs.json", &jobs), ("running/shard-0-of-2.json", &claim)] {
+            if let Some(bytes) = bytes {
+                let path = results.join(file);
+                std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+                std::fs::write(path, bytes).unwrap();
+            }
+        }
+        let label = format!("plan {:?} jobs {:?} claim {:?}", text(&plan), jobs.as_deref().map(text), claim.as_deref().map(text));
+        let before = snapshot(&results);
+        let dir_arg = results.display().to_string();
+        let ran = case(&label, || srmr(&["status", dir_arg.as_str(), "--json"]));
+        prop_assert!([0, 2].contains(&ran.status), "status {}: {label}\n{}", ran.status, ran.err);
+        if ran.status == 2 {
+            let message = ran.err.strip_prefix("srmr: error: ").unwrap_or(&ran.err);
+            prop_assert!(
+                ["plan.json", "slurm/jobs.json"].iter().any(|f| names_the_line(message, &results.join(f).display().to_string())),
+                "{label}\n{}", ran.err
+            );
+        }
+        prop_assert!(snapshot(&results) == before, "status changed files: {label}");
     }
 }
 

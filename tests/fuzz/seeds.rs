@@ -25,6 +25,11 @@ pub struct Seeds {
     pub results: PathBuf,
     pub trials: Vec<Vec<u8>>,
     pub manifests: Vec<Vec<u8>>,
+    /// The results directory's `plan.json`, a Slurm round's record
+    /// (`slurm/jobs.json`) and a running shard's claim.
+    pub plans: Vec<Vec<u8>>,
+    pub jobs: Vec<Vec<u8>>,
+    pub claims: Vec<Vec<u8>>,
     pub catalogue: PathBuf,
 }
 
@@ -125,6 +130,9 @@ fn make_seeds() -> Seeds {
         tunings: vec![std::fs::read(root().join("experiments/tuning.toml")).unwrap()],
         trials: read_all(&results.join("trials"), "json"),
         manifests: vec![std::fs::read(results.join("manifest.json")).unwrap()],
+        plans: vec![std::fs::read(results.join("plan.json")).unwrap()],
+        jobs: vec![br#"[{"round": 1, "array_job": "12", "report_job": "13", "shards": 2, "tasks": [0, 1], "submitted": 1765900000}]"#.to_vec()],
+        claims: vec![br#"{"shard": 0, "shards": 2, "host": "node7", "pid": 4242, "pid_start": 99, "job": "12_0", "started": 1765900000}"#.to_vec()],
         experiments,
         results,
         catalogue,
