@@ -70,11 +70,6 @@ pub fn run(args: &ReproduceArgs, out: &mut dyn Write) -> Result<()> {
         .map_err(|e: String| anyhow!("--scale: {e}"))?;
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
     let threads = threads(args.threads)?;
-    let slurm = args
-        .slurm
-        .slurm
-        .then(|| slurm::Options::check(&args.slurm))
-        .transpose()?;
     let experiments = select(read_catalogue(&args.catalogue, scale)?, &args.ids)?;
     let tunings = tuning::read(&args.catalogue.join("tuning.toml"), scale)?;
     let paper = paper_results(&args.catalogue)?;
@@ -82,6 +77,7 @@ pub fn run(args: &ReproduceArgs, out: &mut dyn Write) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| Path::new("results").join(scale.to_string()));
+    let slurm = args.slurm.options(&dir)?;
     if dir.join("sweep.toml").is_file() {
         bail!(
             "{}: a results directory of `srmr sweep`, not of `srmr reproduce`; use another --out",
@@ -106,35 +102,22 @@ pub fn run(args: &ReproduceArgs, out: &mut dyn Write) -> Result<()> {
     let Some(options) = slurm else {
         return batch.run(out, &paper, &tunings);
     };
-    let (dir, catalogue) = (absolute(&dir)?, absolute(&args.catalogue)?);
-    let mut task = vec![program()?, "reproduce".into()];
+    let catalogue = path_text(&absolute(&args.catalogue)?)?;
+    let mut task = vec!["reproduce".to_string()];
     task.extend(args.ids.iter().cloned());
-    for (flag, value) in [
-        ("--scale", scale.to_string()),
-        ("--catalogue", path_text(&catalogue)?),
-        ("--out", path_text(&dir)?),
-    ] {
-        task.extend([flag.to_string(), value]);
-    }
-    task.extend(
-        [
-            (args.pilot, "--pilot"),
-            (args.sweeps, "--sweeps"),
-            (true, "--quiet"),
-            (true, "--no-report"),
-        ]
-        .into_iter()
-        .filter(|(on, _)| *on)
-        .map(|(_, f)| f.to_string()),
-    );
-    let report = vec![
-        program()?,
-        "report".into(),
-        path_text(&dir)?,
+    task.extend([
+        "--scale".into(),
+        scale.to_string(),
         "--catalogue".into(),
-        path_text(&catalogue)?,
-    ];
-    batch.submit(&options, "srmr-reproduce", task, report, out)
+        catalogue.clone(),
+    ]);
+    task.extend(
+        [(args.pilot, "--pilot"), (args.sweeps, "--sweeps")]
+            .into_iter()
+            .filter(|(on, _)| *on)
+            .map(|(_, f)| f.to_string()),
+    );
+    batch.submit(&options, task, vec!["--catalogue".into(), catalogue], out)
 }
 
 /// A path made absolute (not resolving links), for scripts run elsewhere.
@@ -193,22 +176,30 @@ impl Batch<'_> {
         Ok(plan)
     }
 
-    /// Submits the trials to Slurm (`--slurm`) instead of running them.
+    /// Submits the trials to Slurm (`--slurm`) instead of running them:
+    /// tasks run `srmr COMMAND...` (`task`, the command and its own
+    /// arguments) on their shard into this directory, then `srmr report
+    /// DIR REPORT...`.
     pub fn submit(
         self,
         options: &slurm::Options,
-        name: &str,
         task: Vec<String>,
         report: Vec<String>,
         out: &mut dyn Write,
     ) -> Result<()> {
         let plan = self.open(options.dry_run)?;
         let dir = absolute(self.dir)?;
+        let (program, dir_text) = (program()?, path_text(&dir)?);
+        let mut task: Vec<String> = std::iter::once(program.clone()).chain(task).collect();
+        task.extend(["--out", &dir_text, "--quiet", "--no-report"].map(String::from));
+        let mut report_command = vec![program, "report".into(), dir_text];
+        report_command.extend(report);
+        let name = format!("srmr-{}", self.command);
         let submission = slurm::Submission {
             dir: &dir,
-            name,
+            name: &name,
             task,
-            report,
+            report: report_command,
             plan: &plan,
         };
         slurm::submit(submission, options, out)

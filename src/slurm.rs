@@ -23,6 +23,28 @@ pub const MAX_ARRAY: usize = 1000;
 /// Shards when `--array` is not given: one a trial, up to this many.
 pub const DEFAULT_ARRAY: usize = 100;
 
+/// sbatch options that srmr's scripts set themselves, refused in `--sbatch`.
+const OWN: &[&str] = &[
+    "--array",
+    "-a",
+    "--cpus-per-task",
+    "-c",
+    "--output",
+    "-o",
+    "--error",
+    "-e",
+    "--chdir",
+    "-D",
+    "--job-name",
+    "-J",
+    "--dependency",
+    "-d",
+    "--clusters",
+    "-M",
+    "--parsable",
+    "--wrap",
+];
+
 /// `--slurm`'s options, checked.
 #[derive(Clone, Debug)]
 pub struct Options {
@@ -33,8 +55,16 @@ pub struct Options {
     pub dry_run: bool,
 }
 
+impl SlurmArgs {
+    /// The options checked, if `--slurm` was given: before anything is
+    /// written into `dir`, the results directory.
+    pub fn options(&self, dir: &Path) -> Result<Option<Options>> {
+        self.slurm.then(|| Options::check(self, dir)).transpose()
+    }
+}
+
 impl Options {
-    pub fn check(args: &SlurmArgs) -> Result<Options> {
+    fn check(args: &SlurmArgs, dir: &Path) -> Result<Options> {
         if !args.dry_run {
             for program in ["sbatch", "squeue"] {
                 if !on_path(program) {
@@ -44,6 +74,16 @@ impl Options {
                     );
                 }
             }
+        }
+        let dir = std::path::absolute(dir)?;
+        if dir
+            .to_string_lossy()
+            .contains(|c: char| c.is_whitespace() || c == '%')
+        {
+            bail!(
+                "{}: --slurm needs a results directory without spaces or `%` (sbatch reads it in #SBATCH lines)",
+                dir.display()
+            );
         }
         if let Some(n) = args.array {
             if !(1..=MAX_ARRAY).contains(&n) {
@@ -67,7 +107,8 @@ impl Options {
             let clock = !t.is_empty()
                 && t.chars()
                     .all(|c| c.is_ascii_digit() || c == ':' || c == '-');
-            if !clock && !matches!(t.as_str(), "infinite" | "UNLIMITED") {
+            let endless = ["infinite", "unlimited"].contains(&t.to_ascii_lowercase().as_str());
+            if !clock && !endless {
                 bail!(
                     "--time {t:?}: expected a Slurm time limit such as 30, 2:00:00 or 1-12:00:00"
                 );
@@ -77,6 +118,11 @@ impl Options {
         for l in &args.sbatch {
             if !l.starts_with('-') || l.contains(['\n', '\r', '\0']) {
                 bail!("--sbatch {l:?}: expected one sbatch option on one line, e.g. --sbatch=--mem=4G");
+            }
+            let name = l.split(['=', ' ']).next().unwrap_or("");
+            let short = name.len() > 2 && !name.starts_with("--");
+            if OWN.contains(&name) || (short && OWN.contains(&&name[..2])) {
+                bail!("--sbatch {l:?}: srmr's scripts set {name} themselves (see docs/slurm.md)");
             }
             lines.push(l.clone());
         }
@@ -100,6 +146,8 @@ pub struct Round {
     pub shards: usize,
     /// The shards submitted: the array's task ids.
     pub tasks: Vec<usize>,
+    /// Digest of the plan it was submitted with ([`PlanFile::digest`]).
+    pub plan: String,
     /// Seconds since the Unix epoch.
     pub submitted: u64,
 }
@@ -115,14 +163,20 @@ pub fn rounds(dir: &Path) -> Result<Vec<Round>> {
         return Ok(Vec::new());
     }
     let text = InputError::read(&path, MAX_TEXT_BYTES)?;
-    serde_json::from_str(&text).map_err(|e| {
-        InputError::new(
-            path.display().to_string(),
-            e.line(),
-            format!("not srmr's record of Slurm jobs: {e}"),
+    let bad = |line, what: String| InputError::new(path.display().to_string(), line, what);
+    let rounds: Vec<Round> = serde_json::from_str(&text)
+        .map_err(|e| bad(e.line(), format!("not srmr's record of Slurm jobs: {e}")))?;
+    if let Some(r) = rounds.iter().find(|r| !(1..=MAX_ARRAY).contains(&r.shards)) {
+        return Err(bad(
+            1,
+            format!(
+                "round {}: {} shards (at most {MAX_ARRAY})",
+                r.round, r.shards
+            ),
         )
-        .into()
-    })
+        .into());
+    }
+    Ok(rounds)
 }
 
 /// Whether `program` is an executable file on the PATH.
@@ -145,7 +199,19 @@ pub fn on_path(program: &str) -> bool {
 /// A job's entries still in the queue, one per array task: (task id or
 /// `N/A`, state), e.g. `("1", "R")`. A job Slurm no longer knows has none.
 pub fn squeue(job: &str) -> Result<Vec<(String, String)>> {
-    let out = Command::new("squeue")
+    let mut cmd = Command::new("squeue");
+    // The user's squeue defaults would change what is listed.
+    for var in [
+        "SQUEUE_STATES",
+        "SQUEUE_USERS",
+        "SQUEUE_FORMAT",
+        "SQUEUE_FORMAT2",
+        "SQUEUE_ARRAY",
+        "SLURM_CLUSTERS",
+    ] {
+        cmd.env_remove(var);
+    }
+    let out = cmd
         .args(["-h", "-r", "-j", job, "-o", "%K %t"])
         .output()
         .context("cannot run squeue")?;
@@ -156,61 +222,98 @@ pub fn squeue(job: &str) -> Result<Vec<(String, String)>> {
         }
         bail!("squeue -j {job} failed: {}", stderr.trim());
     }
-    Ok(String::from_utf8_lossy(&out.stdout)
+    String::from_utf8_lossy(&out.stdout)
         .lines()
-        .filter_map(|l| {
-            let (task, state) = l.trim().split_once(' ')?;
-            Some((task.to_string(), state.trim().to_string()))
+        .map(|l| {
+            l.trim()
+                .split_once(' ')
+                .map(|(task, state)| (task.to_string(), state.trim().to_string()))
+                .ok_or_else(|| anyhow!("squeue -j {job}: cannot read {l:?}"))
         })
-        .collect())
+        .collect()
 }
 
-/// An array's tasks still in the queue: (task id, state).
-pub fn queued(array_job: &str) -> Result<Vec<(usize, String)>> {
-    Ok(squeue(array_job)?
-        .into_iter()
-        .filter_map(|(t, state)| Some((t.parse().ok()?, state)))
-        .collect())
+/// Every recorded round's array tasks still in the queue: (task, state).
+pub fn queue(rounds: &[Round]) -> Result<Vec<Vec<(usize, String)>>> {
+    rounds
+        .iter()
+        .map(|r| {
+            squeue(&r.array_job)?
+                .into_iter()
+                .map(|(t, state)| {
+                    let task = t.parse().map_err(|_| {
+                        anyhow!("squeue -j {}: task {t:?} is not a number", r.array_job)
+                    })?;
+                    Ok((task, state))
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// Whether a claim's run is still going: its process, on this machine;
+/// elsewhere its task in the queue, for a task of a recorded array; else
+/// taken as going (nothing can tell).
+pub fn claim_live(claim: &Claim, rounds: &[Round], queue: &[Vec<(usize, String)>]) -> bool {
+    if let Some(alive) = claim.alive() {
+        return alive;
+    }
+    let Some((array, task)) = claim.job.as_deref().and_then(|j| j.split_once('_')) else {
+        return true;
+    };
+    match rounds.iter().position(|r| r.array_job == array) {
+        Some(k) => queue[k].iter().any(|(t, _)| t.to_string() == task),
+        None => true,
+    }
 }
 
 /// Shards of `shards` being run or waiting to run, each with what holds it,
-/// from the recorded rounds still queued and the live claims.
-pub fn busy(dir: &Path, rounds: &[Round], shards: usize) -> Result<Vec<(usize, String)>> {
+/// from the recorded rounds still queued and the live claims. A queued
+/// round or a live claim of another shard count or plan is refused: its
+/// shards hold other trials.
+fn busy(
+    s: &Submission,
+    rounds: &[Round],
+    queue: &[Vec<(usize, String)>],
+    shards: usize,
+) -> Result<Vec<(usize, String)>> {
+    let dir = s.dir.display();
     let mut busy = Vec::new();
     let mut seen = BTreeSet::new();
-    for r in rounds {
-        for (task, state) in queued(&r.array_job)? {
-            if r.shards != shards {
-                bail!(
-                    "{}: job {}_{task} ({state}) runs shards of {}, not {shards}; \
-                     give --array {} or wait for it (or scancel {})",
-                    dir.display(),
-                    r.array_job,
-                    r.shards,
-                    r.shards,
-                    r.array_job
-                );
-            }
-            if seen.insert(task) {
-                busy.push((task, format!("job {}_{task} ({state})", r.array_job)));
+    for (r, queued) in rounds.iter().zip(queue) {
+        let Some((task, state)) = queued.first() else {
+            continue;
+        };
+        if r.shards != shards {
+            bail!(
+                "{dir}: job {}_{task} ({state}) runs shards of {}, not {shards}; give --array {} \
+                 or wait for it (or scancel {})",
+                r.array_job,
+                r.shards,
+                r.shards,
+                r.array_job
+            );
+        }
+        if r.plan != s.plan.digest() {
+            bail!(
+                "{dir}: job {}_{task} ({state}) was submitted with other trials (another selection \
+                 of experiments, --sweeps or --pilot); wait for it or scancel {}",
+                r.array_job, r.array_job
+            );
+        }
+        for (task, state) in queued {
+            if seen.insert(*task) {
+                busy.push((*task, format!("job {}_{task} ({state})", r.array_job)));
             }
         }
     }
-    let ours: BTreeSet<&str> = rounds.iter().map(|r| r.array_job.as_str()).collect();
-    for c in Claim::read_all(dir) {
-        // A task of a recorded array out of the queue is gone, wherever it ran.
-        let gone_from_queue = c
-            .job
-            .as_deref()
-            .and_then(|j| j.split_once('_'))
-            .is_some_and(|(a, _)| ours.contains(a));
-        if c.alive() == Some(false) || (c.alive().is_none() && gone_from_queue) {
+    for c in Claim::read_all(s.dir) {
+        if !claim_live(&c, rounds, queue) {
             continue;
         }
         if c.shards != shards {
             bail!(
-                "{}: shard {} of {} is being run (pid {} on {}); give --array {} or wait for it",
-                dir.display(),
+                "{dir}: shard {} of {} is being run (pid {} on {}); give --array {} or wait for it",
                 c.shard,
                 c.shards,
                 c.pid,
@@ -229,6 +332,7 @@ pub fn busy(dir: &Path, rounds: &[Round], shards: usize) -> Result<Vec<(usize, S
 /// What to submit: the task's command (without `--shard` and `--threads`)
 /// and the report's, both with absolute paths.
 pub struct Submission<'a> {
+    /// Absolute.
     pub dir: &'a Path,
     pub name: &'a str,
     pub task: Vec<String>,
@@ -266,54 +370,61 @@ fn ranges(tasks: &[usize]) -> String {
     parts.join(",")
 }
 
-fn header(name: &str, output: &Path, options: &Options, cwd: &Path) -> String {
-    let mut s = format!(
-        "#SBATCH --job-name={name}\n#SBATCH --output={}\n",
-        output.display()
-    );
-    s += &format!("#SBATCH --chdir={}\n", cwd.display());
-    for l in &options.lines {
-        s += &format!("#SBATCH {l}\n");
+/// A round's two scripts.
+struct Scripts {
+    folder: PathBuf,
+    array: String,
+    report: String,
+}
+
+impl Scripts {
+    fn new(
+        s: &Submission,
+        options: &Options,
+        round: usize,
+        shards: usize,
+        tasks: &[usize],
+    ) -> Result<Scripts> {
+        let folder = s.dir.join("slurm").join(format!("round-{round}"));
+        // Tasks run in the results directory: every path in their commands
+        // is absolute, and the directory is on every node.
+        let header = |name: &str, output: &str| {
+            let mut h = format!(
+                "#SBATCH --job-name={name}\n#SBATCH --output={}\n#SBATCH --chdir={}\n",
+                folder.join(output).display(),
+                s.dir.display()
+            );
+            for l in &options.lines {
+                h += &format!("#SBATCH {l}\n");
+            }
+            h
+        };
+        let array = format!(
+            "#!/bin/sh\n\
+             # srmr, round {round}: shards {} of {shards} of {}.\n\
+             # The shard count is written here, not read from $SLURM_ARRAY_TASK_COUNT:\n\
+             # a later round's array holds only the shards with trials still missing.\n\
+             {}#SBATCH --array={}\n#SBATCH --cpus-per-task={}\n\
+             exec {} --shard \"$SLURM_ARRAY_TASK_ID/{shards}\" --threads \"${{SLURM_CPUS_PER_TASK:-1}}\"\n",
+            ranges(tasks),
+            s.dir.display(),
+            header(s.name, "task-%A_%a.out"),
+            ranges(tasks),
+            options.cpus_per_task,
+            quote(&s.task)?,
+        );
+        let report = format!(
+            "#!/bin/sh\n# srmr, round {round}: the report of {} from the trials there.\n{}#SBATCH --cpus-per-task=1\nexec {}\n",
+            s.dir.display(),
+            header(&format!("{}-report", s.name), "report-%j.out"),
+            quote(&s.report)?,
+        );
+        Ok(Scripts {
+            folder,
+            array,
+            report,
+        })
     }
-    s
-}
-
-/// The job array's script: task `I` runs shard `I` of `shards`.
-pub fn array_script(
-    s: &Submission,
-    options: &Options,
-    round: usize,
-    shards: usize,
-    tasks: &[usize],
-) -> Result<String> {
-    let folder = s.dir.join("slurm").join(format!("round-{round}"));
-    let cwd = std::env::current_dir().context("no current directory")?;
-    Ok(format!(
-        "#!/bin/sh\n\
-         # srmr, round {round}: shards {} of {shards} of {}.\n\
-         # The shard count is written here, not read from $SLURM_ARRAY_TASK_COUNT:\n\
-         # a later round's array holds only the shards with trials still missing.\n\
-         {}#SBATCH --array={}\n#SBATCH --cpus-per-task={}\n\
-         exec {} --shard \"$SLURM_ARRAY_TASK_ID/{shards}\" --threads \"${{SLURM_CPUS_PER_TASK:-1}}\"\n",
-        ranges(tasks),
-        s.dir.display(),
-        header(s.name, &folder.join("task-%A_%a.out"), options, &cwd),
-        ranges(tasks),
-        options.cpus_per_task,
-        quote(&s.task)?,
-    ))
-}
-
-/// The report job's script, run after the array whatever became of it.
-pub fn report_script(s: &Submission, options: &Options, round: usize) -> Result<String> {
-    let folder = s.dir.join("slurm").join(format!("round-{round}"));
-    let cwd = std::env::current_dir().context("no current directory")?;
-    Ok(format!(
-        "#!/bin/sh\n# srmr, round {round}: the report of {} from the trials there.\n{}#SBATCH --cpus-per-task=1\nexec {}\n",
-        s.dir.display(),
-        header(&format!("{}-report", s.name), &folder.join("report-%j.out"), options, &cwd),
-        quote(&s.report)?,
-    ))
 }
 
 fn sbatch(args: &[&str], script: &Path) -> Result<String> {
@@ -331,6 +442,7 @@ fn sbatch(args: &[&str], script: &Path) -> Result<String> {
         );
     }
     let text = String::from_utf8_lossy(&out.stdout);
+    // `ID` or `ID;CLUSTER`; --clusters is refused, so the cluster is the default one.
     let id = text.trim().split(';').next().unwrap_or("").to_string();
     if id.is_empty() || !id.chars().all(|c| c.is_ascii_digit()) {
         bail!(
@@ -342,35 +454,43 @@ fn sbatch(args: &[&str], script: &Path) -> Result<String> {
     Ok(id)
 }
 
+fn record(dir: &Path, rounds: &[Round]) -> Result<()> {
+    let json = serde_json::to_string_pretty(rounds).expect("serializes") + "\n";
+    Ok(write_atomic(&jobs_path(dir), json.as_bytes())?)
+}
+
 /// Submits the shards with missing trials that are not busy, or with
 /// `--dry-run` prints what it would submit.
 pub fn submit(s: Submission, options: &Options, out: &mut dyn Write) -> Result<()> {
-    let cwd = std::env::current_dir().context("no current directory")?;
-    for (what, path) in [
-        ("results directory", s.dir),
-        ("current directory", cwd.as_path()),
-    ] {
-        if path
-            .to_string_lossy()
-            .contains(|c: char| c.is_whitespace() || c == '%')
-        {
-            bail!(
-                "{}: --slurm needs a {what} without spaces or `%` (sbatch reads them in #SBATCH lines)",
-                path.display()
-            );
+    // One submission into a directory at a time, from asking the queue to
+    // recording the round; the lock goes with the process, however it ends.
+    let _lock = match options.dry_run {
+        true => None,
+        false => {
+            let path = s.dir.join("slurm").join("lock");
+            std::fs::create_dir_all(s.dir.join("slurm"))
+                .with_context(|| format!("{}: cannot create", path.display()))?;
+            let file = std::fs::File::create(&path)
+                .with_context(|| format!("{}: cannot create", path.display()))?;
+            file.lock()
+                .with_context(|| format!("{}: cannot lock", path.display()))?;
+            Some(file)
         }
-    }
-    let past = rounds(s.dir)?;
+    };
+    let mut rounds = rounds(s.dir)?;
     let shards = options
         .array
+        .or(rounds.last().map(|r| r.shards))
         .unwrap_or_else(|| s.plan.trials.len().clamp(1, DEFAULT_ARRAY));
-    let busy = match options.dry_run {
-        true => Vec::new(),
-        false => busy(s.dir, &past, shards)?,
+    // A dry run asks the queue if it can, to show what would go.
+    let queue = match options.dry_run && !on_path("squeue") {
+        true => vec![Vec::new(); rounds.len()],
+        false => queue(&rounds)?,
     };
-    // Asked of the queue first: a shard not busy now cannot become busy
-    // before this round is submitted, so no two tasks ever run one shard.
-    let status = shards::status(s.dir, s.plan, shards);
+    let busy = busy(&s, &rounds, &queue, shards)?;
+    // The queue is asked first: a shard not busy then cannot become busy
+    // before this round is recorded (the lock keeps other submissions out).
+    let status = shards::status(s.dir, s.plan, shards, |_| false);
     let tasks: Vec<usize> = status
         .per_shard
         .iter()
@@ -404,20 +524,31 @@ pub fn submit(s: Submission, options: &Options, out: &mut dyn Write) -> Result<(
         )?;
         return Ok(());
     }
-    let round = past.iter().map(|r| r.round).max().unwrap_or(0) + 1;
-    let folder = s.dir.join("slurm").join(format!("round-{round}"));
-    let array = array_script(&s, options, round, shards, &tasks)?;
-    let report = report_script(&s, options, round)?;
-    let (array_path, report_path) = (folder.join("array.sh"), folder.join("report.sh"));
+    let round = rounds.iter().map(|r| r.round).max().unwrap_or(0) + 1;
+    let scripts = Scripts::new(&s, options, round, shards, &tasks)?;
+    let (array_path, report_path) = (
+        scripts.folder.join("array.sh"),
+        scripts.folder.join("report.sh"),
+    );
+    // The report waits for every array of the directory still queued too.
+    let mut after: Vec<String> = rounds
+        .iter()
+        .zip(&queue)
+        .filter(|(_, q)| !q.is_empty())
+        .map(|(r, _)| r.array_job.clone())
+        .collect();
     if options.dry_run {
+        after.push("ARRAY_JOB_ID".into());
         writeln!(out, "# dry run: nothing submitted, nothing written")?;
         writeln!(
             out,
-            "# {} ({missing} trials in {} tasks):\n{array}",
+            "# {} ({missing} {} in {}):\n{}",
             array_path.display(),
-            tasks.len()
+            plural(missing, "trial"),
+            plural(tasks.len(), "task"),
+            scripts.array
         )?;
-        writeln!(out, "# {}:\n{report}", report_path.display())?;
+        writeln!(out, "# {}:\n{}", report_path.display(), scripts.report)?;
         writeln!(
             out,
             "# would run: sbatch --parsable {}",
@@ -425,54 +556,57 @@ pub fn submit(s: Submission, options: &Options, out: &mut dyn Write) -> Result<(
         )?;
         writeln!(
             out,
-            "# then:      sbatch --parsable --dependency=afterany:ARRAY_JOB_ID {}",
+            "# then:      sbatch --parsable --dependency=afterany:{} {}",
+            after.join(":"),
             report_path.display()
         )?;
         return Ok(());
     }
-    std::fs::create_dir_all(&folder)
-        .with_context(|| format!("{}: cannot create", folder.display()))?;
-    write_atomic(&array_path, array.as_bytes())?;
-    write_atomic(&report_path, report.as_bytes())?;
+    std::fs::create_dir_all(&scripts.folder)
+        .with_context(|| format!("{}: cannot create", scripts.folder.display()))?;
+    write_atomic(&array_path, scripts.array.as_bytes())?;
+    write_atomic(&report_path, scripts.report.as_bytes())?;
     let array_job = sbatch(&[], &array_path)?;
-    let mut record = Round {
+    rounds.push(Round {
         round,
         array_job: array_job.clone(),
         report_job: None,
         shards,
         tasks: tasks.clone(),
-        submitted: std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map_or(0, |d| d.as_secs()),
-    };
-    let report_job = sbatch(
-        &[&format!("--dependency=afterany:{array_job}")],
-        &report_path,
-    );
-    record.report_job = report_job.as_ref().ok().cloned();
-    let mut all = past;
-    all.push(record);
-    write_atomic(
-        &jobs_path(s.dir),
-        (serde_json::to_string_pretty(&all).expect("serializes") + "\n").as_bytes(),
-    )?;
+        plan: s.plan.digest(),
+        submitted: shards::now(),
+    });
+    // Recorded before anything else can fail, so that a resubmission sees it.
+    record(s.dir, &rounds)?;
     writeln!(
         out,
         "submitted job array {array_job}: {} {} of {shards} ({missing} {} missing), \
-         {} CPU{} a task; output in {}",
+         {} a task; output in {}",
         plural(tasks.len(), "shard"),
         ranges(&tasks),
         plural(missing, "trial"),
-        options.cpus_per_task,
-        if options.cpus_per_task == 1 { "" } else { "s" },
-        folder.display()
+        plural(
+            options.cpus_per_task,
+            &format!("{} CPU", options.cpus_per_task)
+        ),
+        scripts.folder.display()
     )?;
-    let report_job = report_job.map_err(|e| {
-        anyhow!("{e}\n(the job array {array_job} is submitted; `srmr report {}` builds the report after it)", s.dir.display())
-    })?;
+    after.push(array_job.clone());
+    let report_job = sbatch(&[&format!("--dependency=afterany:{}", after.join(":"))], &report_path)
+        .map_err(|e| {
+            anyhow!(
+                "{e}\n(the job array {array_job} is submitted; `srmr report {}` builds the report after it)",
+                s.dir.display()
+            )
+        })?;
+    if let Some(r) = rounds.last_mut() {
+        r.report_job = Some(report_job.clone());
+    }
+    record(s.dir, &rounds)?;
     writeln!(
         out,
-        "submitted report job {report_job} (after {array_job}): {}",
+        "submitted report job {report_job} (after {}): {}",
+        after.join(", "),
         s.dir.join("report.md").display()
     )?;
     writeln!(out, "watch with: srmr status {}", s.dir.display())?;

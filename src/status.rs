@@ -69,33 +69,42 @@ pub fn run(args: &StatusArgs, out: &mut dyn Write) -> Result<()> {
         );
     };
     let rounds = slurm::rounds(dir)?;
+    // Without an answer from the queue, the claims alone tell.
+    let queue = match slurm::on_path("squeue") && !rounds.is_empty() {
+        true => slurm::queue(&rounds).ok(),
+        false => None,
+    };
+    let live = |c: &Claim| match &queue {
+        Some(q) => slurm::claim_live(c, &rounds, q),
+        None => c.alive() != Some(false),
+    };
     let shards = match args.shards {
-        Some(0) => bail!("--shards must be at least 1"),
+        Some(n) if !(1..=slurm::MAX_ARRAY).contains(&n) => {
+            bail!("--shards must be from 1 to {}, not {n}", slurm::MAX_ARRAY)
+        }
         Some(n) => n,
         None => rounds.last().map(|r| r.shards).unwrap_or_else(|| {
             Claim::read_all(dir)
                 .iter()
-                .filter(|c| c.alive() != Some(false))
+                .filter(|c| live(c) && c.shards <= slurm::MAX_ARRAY)
                 .map(|c| c.shards)
                 .max()
                 .unwrap_or(1)
         }),
     };
-    let status = shards::status(dir, &plan, shards);
-    let can_ask = slurm::on_path("squeue");
+    let status = shards::status(dir, &plan, shards, live);
     let queued: Vec<Queued> = rounds
-        .into_iter()
-        .map(|round| Queued {
-            queued: can_ask
-                .then(|| slurm::queued(&round.array_job).ok())
-                .flatten(),
+        .iter()
+        .enumerate()
+        .map(|(k, round)| Queued {
+            queued: queue.as_ref().map(|q| q[k].clone()),
             report_queued: round
                 .report_job
                 .as_deref()
-                .filter(|_| can_ask)
+                .filter(|_| queue.is_some())
                 .and_then(|j| slurm::squeue(j).ok()?.into_iter().next())
                 .map(|(_, state)| state),
-            round,
+            round: round.clone(),
         })
         .collect();
     let report = Report {

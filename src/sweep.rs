@@ -4,7 +4,7 @@
 
 use crate::cli::SweepArgs;
 use crate::config;
-use crate::reproduce::{absolute, parse_shard, path_text, program, threads, Batch};
+use crate::reproduce::{absolute, parse_shard, path_text, threads, Batch};
 use anyhow::{anyhow, bail, Result};
 use srmr_lab::catalogue::MAX_TRIALS;
 use srmr_lab::paper::PaperResults;
@@ -58,11 +58,7 @@ pub fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<()> {
     let base = config::load(args.config.as_deref(), &[])?;
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
     let threads = threads(args.threads)?;
-    let slurm = args
-        .slurm
-        .slurm
-        .then(|| crate::slurm::Options::check(&args.slurm))
-        .transpose()?;
+    let slurm = args.slurm.options(&args.out)?;
     let dry_run = slurm.as_ref().is_some_and(|o| o.dry_run);
     if !(1..=MAX_TRIALS).contains(&args.trials) {
         bail!(
@@ -163,21 +159,13 @@ pub fn run(args: &SweepArgs, out: &mut dyn Write) -> Result<()> {
     let Some(options) = slurm else {
         return batch.run(out, &PaperResults::none(), &[]);
     };
-    let dir = absolute(&args.out)?;
-    let mut task = vec![program()?, "sweep".into()];
+    let mut task = vec!["sweep".to_string()];
     if let Some(config) = &args.config {
         task.push(path_text(&absolute(config)?)?);
     }
     for g in &args.grid {
         task.extend(["--grid".into(), g.clone()]);
     }
-    task.extend([
-        "--trials".into(),
-        args.trials.to_string(),
-        "--out".into(),
-        path_text(&dir)?,
-    ]);
-    task.extend(["--quiet".into(), "--no-report".into()]);
-    let report = vec![program()?, "report".into(), path_text(&dir)?];
-    batch.submit(&options, "srmr-sweep", task, report, out)
+    task.extend(["--trials".into(), args.trials.to_string()]);
+    batch.submit(&options, task, Vec::new(), out)
 }

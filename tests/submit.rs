@@ -111,6 +111,12 @@ fn bad_submissions_are_refused_with_exit_2() {
             "--time \"soon\": expected a Slurm time limit",
         ),
         ("--sbatch", "mem=4G", "expected one sbatch option"),
+        (
+            "--sbatch",
+            "--array=0-9",
+            "srmr's scripts set --array themselves",
+        ),
+        ("--sbatch", "-c4", "srmr's scripts set -c4 themselves"),
     ] {
         let got = sweep(&config, &out, "alpha.start=0.01,0.02")
             .args(["--slurm", "--dry-run", flag, value])
@@ -213,7 +219,8 @@ fn status_counts_trials_per_shard() {
     let text = String::from_utf8(srmr().arg("status").arg(&out).output().unwrap().stdout).unwrap();
     assert_eq!(text.lines().count(), 1, "{text}");
     assert!(text.ends_with("4 trials: 4 done, 0 missing\n"), "{text}");
-    assert!(!out.join("running").exists(), "a claim was left behind");
+    let claims = std::fs::read_dir(out.join("running")).unwrap().count();
+    assert_eq!(claims, 0, "a claim was left behind");
     // Not a results directory.
     let got = srmr().arg("status").arg(tmp.path()).output().unwrap();
     assert_eq!(got.status.code(), Some(2));

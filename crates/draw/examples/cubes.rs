@@ -27,7 +27,7 @@ impl Observer for Frames {
         self.push(0, robot);
     }
     fn step_end(&mut self, t: usize, robot: &Robot) {
-        if (t + 1) % 10 == 0 {
+        if (t + 1).is_multiple_of(10) {
             self.push(t + 1, robot);
         }
     }

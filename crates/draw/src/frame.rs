@@ -47,7 +47,7 @@ impl Observer for Recorder {
     }
 
     fn step_end(&mut self, t: usize, robot: &Robot) {
-        if (t + 1) % self.every == 0 {
+        if (t + 1).is_multiple_of(self.every) {
             self.frames.push(Frame::of_robot(t + 1, robot));
         }
     }

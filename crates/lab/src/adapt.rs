@@ -176,7 +176,7 @@ impl AdaptRun {
             let end = c.from + c.rewards.len() as u64;
             let every = (s / 4).max(1);
             (c.from..end)
-                .filter(|e| (e + 1 - c.from) % every == 0)
+                .filter(|e| (e + 1 - c.from).is_multiple_of(every))
                 .map(|e| (e as f64, level(c, e, s)))
                 .collect()
         };

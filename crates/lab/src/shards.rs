@@ -11,7 +11,7 @@
 //! - [`status`]: trials done and missing, per shard, with the live claims.
 
 use crate::files::write_atomic;
-use crate::store::{trial_path, StoreError};
+use crate::store::{fnv1a, trial_path, StoreError};
 use crate::sweep::Job;
 use serde::{Deserialize, Serialize};
 use srmr_lattice::limits::MAX_JSON_BYTES;
@@ -56,6 +56,12 @@ impl PlanFile {
 
     pub fn path(dir: &Path) -> PathBuf {
         dir.join("plan.json")
+    }
+
+    /// Digest of the trials planned, in order: two runs with the same
+    /// digest share their shards.
+    pub fn digest(&self) -> String {
+        format!("{:016x}", fnv1a(self.trials.join("\n").as_bytes()))
     }
 
     /// Writes it, unless the same plan is there already (every task of an
@@ -110,23 +116,38 @@ static HELD: Mutex<BTreeSet<PathBuf>> = Mutex::new(BTreeSet::new());
 pub fn release_all() {
     let mut held = HELD.lock().unwrap_or_else(|p| p.into_inner());
     for path in std::mem::take(&mut *held) {
-        let _ = std::fs::remove_file(path);
+        if ours(&path) {
+            let _ = std::fs::remove_file(path);
+        }
     }
 }
 
-/// A claim on disk, removed when dropped.
+/// A claim on disk, removed when dropped (if it is still this process's).
 pub struct Held(PathBuf);
+
+/// Whether the claim file at `path` is this process's.
+fn ours(path: &Path) -> bool {
+    InputError::read(path, MAX_JSON_BYTES)
+        .ok()
+        .and_then(|t| serde_json::from_str::<Claim>(&t).ok())
+        .is_some_and(|c| c.pid == std::process::id() && c.host == hostname())
+}
 
 impl Drop for Held {
     fn drop(&mut self) {
         let mut held = HELD.lock().unwrap_or_else(|p| p.into_inner());
         held.remove(&self.0);
-        let _ = std::fs::remove_file(&self.0);
-        // The folder too once no run holds a claim (fails, as it should, if one does).
-        if let Some(folder) = self.0.parent() {
-            let _ = std::fs::remove_dir(folder);
+        if ours(&self.0) {
+            let _ = std::fs::remove_file(&self.0);
         }
     }
+}
+
+/// Seconds since the Unix epoch.
+pub fn now() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs())
 }
 
 /// This machine's name.
@@ -153,8 +174,24 @@ impl Claim {
     }
 
     /// Marks shard `shard` of `shards` as run by this process until the
-    /// returned guard is dropped.
+    /// returned guard is dropped; refused while a process on this machine
+    /// runs it. (A claim from another machine is taken over: srmr's Slurm
+    /// submissions send a shard only when its earlier task left the queue.)
     pub fn take(dir: &Path, shard: usize, shards: usize) -> Result<Held, StoreError> {
+        let path = Self::path(dir, shard, shards);
+        let old = InputError::read(&path, MAX_JSON_BYTES)
+            .ok()
+            .and_then(|t| serde_json::from_str::<Claim>(&t).ok());
+        if let Some(old) = old.filter(|c| c.alive() == Some(true)) {
+            return Err(StoreError::Refused(
+                dir.to_path_buf(),
+                format!(
+                    "shard {shard} of {shards} is being run here by pid {} (see {}); wait for it",
+                    old.pid,
+                    path.display()
+                ),
+            ));
+        }
         let pid = std::process::id();
         let job = match (
             std::env::var("SLURM_ARRAY_JOB_ID"),
@@ -172,11 +209,8 @@ impl Claim {
             pid,
             pid_start: process_start(pid).unwrap_or(0),
             job,
-            started: std::time::SystemTime::now()
-                .duration_since(std::time::UNIX_EPOCH)
-                .map_or(0, |d| d.as_secs()),
+            started: now(),
         };
-        let path = Self::path(dir, shard, shards);
         let json = serde_json::to_string_pretty(&claim).expect("serializes") + "\n";
         let mut held = HELD.lock().unwrap_or_else(|p| p.into_inner());
         write_atomic(&path, json.as_bytes())?;
@@ -239,39 +273,43 @@ pub struct Status {
 }
 
 /// Trials done (their file is there: files are written whole or not at
-/// all) and missing, per shard of `shards`.
-pub fn status(dir: &Path, plan: &PlanFile, shards: usize) -> Status {
+/// all) and missing, per shard of `shards`; `live` tells the claims of runs
+/// still going from those left by runs that are gone.
+pub fn status(dir: &Path, plan: &PlanFile, shards: usize, live: impl Fn(&Claim) -> bool) -> Status {
     let shards = shards.max(1);
-    let present: Vec<bool> = plan.trials.iter().map(|t| dir.join(t).is_file()).collect();
-    let claims = Claim::read_all(dir);
-    let (live, stale): (Vec<Claim>, Vec<Claim>) =
-        claims.into_iter().partition(|c| c.alive() != Some(false));
-    let per_shard = (0..shards)
-        .map(|i| {
-            let mine = shard(present.clone(), i, shards);
-            let done = mine.iter().filter(|&&p| p).count();
-            ShardStatus {
-                shard: i,
-                done,
-                missing: mine.len() - done,
-                running: live
-                    .iter()
-                    .find(|c| c.shards == shards && c.shard == i)
-                    .cloned(),
-            }
+    let mut per_shard: Vec<ShardStatus> = (0..shards)
+        .map(|shard| ShardStatus {
+            shard,
+            done: 0,
+            missing: 0,
+            running: None,
         })
         .collect();
+    let mut missing = Vec::new();
+    for (k, t) in plan.trials.iter().enumerate() {
+        let p = &mut per_shard[k % shards];
+        match dir.join(t).is_file() {
+            true => p.done += 1,
+            false => {
+                p.missing += 1;
+                missing.push(t.clone());
+            }
+        }
+    }
+    let (live, stale): (Vec<Claim>, Vec<Claim>) =
+        Claim::read_all(dir).into_iter().partition(|c| live(c));
+    for c in live
+        .into_iter()
+        .filter(|c| c.shards == shards && c.shard < shards)
+    {
+        let shard = c.shard;
+        per_shard[shard].running = Some(c);
+    }
     Status {
         command: plan.command.clone(),
         trials: plan.trials.len(),
-        done: present.iter().filter(|&&p| p).count(),
-        missing: plan
-            .trials
-            .iter()
-            .zip(&present)
-            .filter(|(_, &p)| !p)
-            .map(|(t, _)| t.clone())
-            .collect(),
+        done: plan.trials.len() - missing.len(),
+        missing,
         shards,
         per_shard,
         stale,
@@ -305,7 +343,10 @@ mod tests {
             std::fs::write(dir.path().join(&plan.trials[k]), "{}").unwrap();
         }
         let held = Claim::take(dir.path(), 1, 2).unwrap();
-        let s = status(dir.path(), &plan, 2);
+        // This process runs it: a second take is refused.
+        assert!(Claim::take(dir.path(), 1, 2).is_err());
+        let live = |c: &Claim| c.alive() != Some(false);
+        let s = status(dir.path(), &plan, 2, live);
         assert_eq!((s.trials, s.done), (5, 3));
         assert_eq!(s.missing, vec!["trials/k-001.json", "trials/k-004.json"]);
         assert_eq!((s.per_shard[0].done, s.per_shard[0].missing), (2, 1));
@@ -315,7 +356,9 @@ mod tests {
         assert_eq!(claim.pid, std::process::id());
         assert_eq!(claim.alive(), Some(true));
         drop(held);
-        assert!(status(dir.path(), &plan, 2).per_shard[1].running.is_none());
+        assert!(status(dir.path(), &plan, 2, live).per_shard[1]
+            .running
+            .is_none());
     }
 
     #[test]
@@ -339,7 +382,7 @@ mod tests {
             command: "sweep".into(),
             trials: vec!["trials/a-000.json".into()],
         };
-        let s = status(dir.path(), &plan, 1);
+        let s = status(dir.path(), &plan, 1, |c| c.alive() != Some(false));
         assert_eq!(s.stale, vec![claim]);
         assert!(s.per_shard[0].running.is_none());
         let far = Claim {

@@ -72,7 +72,7 @@ impl std::error::Error for InputError {}
 
 /// `1 MiB`, `96 MiB`, ... for a limit in bytes.
 fn human_bytes(bytes: u64) -> String {
-    if bytes >= 1 << 20 && bytes % (1 << 20) == 0 {
+    if bytes >= 1 << 20 && bytes.is_multiple_of(1 << 20) {
         format!("{} MiB", bytes >> 20)
     } else {
         format!("{bytes} bytes")

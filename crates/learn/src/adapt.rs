@@ -317,7 +317,7 @@ impl Observer for Film {
         self.frames.push((0, robot.cells().to_vec()));
     }
     fn step_end(&mut self, t: usize, robot: &Robot) {
-        if (t + 1) % self.every == 0 {
+        if (t + 1).is_multiple_of(self.every) {
             self.frames.push((t + 1, robot.cells().to_vec()));
         }
     }

@@ -77,7 +77,7 @@ struct Keep {
 
 impl Keep {
     fn take(&mut self, step: usize, robot: &Robot) {
-        if step % self.every == 0 || step == self.last {
+        if step.is_multiple_of(self.every) || step == self.last {
             let cells = robot.cells().iter().map(|c| [c.x, c.y, c.z]).collect();
             self.frames.push(CubeFilmFrame { step, cells });
         }

@@ -268,11 +268,11 @@ pub fn smoothed_mean_curve(
 ) -> Vec<SmoothedPoint> {
     assert!(block > 0, "block must be at least 1 episode");
     assert!(
-        window > 0 && window % block == 0,
+        window > 0 && window.is_multiple_of(block),
         "window ({window}) must be a positive multiple of block ({block})"
     );
     assert!(
-        every > 0 && every % block == 0,
+        every > 0 && every.is_multiple_of(block),
         "every ({every}) must be a positive multiple of block ({block})"
     );
     let Some(first) = trials.first() else {
