@@ -3,15 +3,10 @@
 # (target/python-venv, made if missing, with maturin, numpy, gymnasium,
 # pettingzoo, pytest and pillow from the package index) and runs pytest.
 # `cargo test` runs this (tests/python.rs), with SRMR_BIN set to the binary.
-# `--build-only` builds and installs the package and runs no tests (.ci/run
-# starts it early, beside the lints). Runs at once take turns on a lock.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 venv="${SRMR_VENV:-$root/target/python-venv}"
 python="${SRMR_PYTHON:-python3}"
-mkdir -p "$(dirname "$venv")"
-exec 9>"$venv.lock"
-flock 9
 if [ ! -x "$venv/bin/python" ]; then
     "$python" -m venv "$venv"
 fi
@@ -22,7 +17,5 @@ fi
 # Release: the examples learn, and the benchmark measures.
 (cd "$root" && VIRTUAL_ENV="$venv" PATH="$venv/bin:$PATH" CARGO_TARGET_DIR="$root/target/python" \
     "$venv/bin/maturin" develop --release --quiet)
-flock -u 9
-[ "${1:-}" = --build-only ] && exit 0
 cd "$root"
 exec "$venv/bin/python" -m pytest python/tests -q "$@"
