@@ -58,6 +58,8 @@ pub enum Command {
     /// Learn through changes (modules that fail, leave or join; terrain and
     /// task that change): keep learning, freeze, or start over (docs/adapt.md).
     Adapt(AdaptArgs),
+    /// Watch, edit and probe a robot in the browser: starts a local web server (docs/view.md).
+    View(ViewArgs),
 }
 
 /// The world and the task (docs/worlds.md).
@@ -137,6 +139,21 @@ pub struct RunArgs {
     pub order: Option<TurnOrder>,
     #[command(flatten)]
     pub world: WorldArgs,
+}
+
+#[derive(Args, Debug)]
+pub struct ViewArgs {
+    #[command(flatten)]
+    pub controller: ControllerArgs,
+    #[command(flatten)]
+    pub run: RunArgs,
+    /// Port to listen on (0: any free port).
+    #[arg(long, value_name = "P", default_value_t = 8765)]
+    pub port: u16,
+    /// Address to listen on. Anything but loopback lets others on the
+    /// network drive the viewer: srmr warns.
+    #[arg(long, value_name = "ADDR", default_value = "127.0.0.1")]
+    pub host: std::net::IpAddr,
 }
 
 #[derive(Args, Debug)]

@@ -2,20 +2,9 @@
 
 use crate::cli::ControllerArgs;
 use anyhow::{bail, Result};
-use rand::Rng;
 use srmr_control::{builtin, RuleSet, Uniform, BUILTIN_RULES};
-use srmr_lattice::{Action, Controller, Turn};
+pub use srmr_learn::AnyController;
 use srmr_learn::{PolicyController, PolicyFile};
-
-/// Every controller the command line can name. One lives per run, so the
-/// size difference between variants costs nothing.
-#[derive(Clone, Debug)]
-#[allow(clippy::large_enum_variant)]
-pub enum AnyController {
-    Random(Uniform),
-    Rules(RuleSet),
-    Policy(PolicyController),
-}
 
 /// A controller and, for a policy, the file it came from.
 pub struct Chosen {
@@ -23,7 +12,7 @@ pub struct Chosen {
     pub file: Option<(std::path::PathBuf, PolicyFile)>,
 }
 
-impl AnyController {
+impl Chosen {
     pub fn from_args(args: &ControllerArgs) -> Result<Chosen> {
         if let Some(path) = &args.policy {
             let file = PolicyFile::read(path)?;
@@ -52,34 +41,6 @@ impl AnyController {
             controller,
             file: None,
         })
-    }
-
-    /// The controller that always picks its most probable action (rules and
-    /// the random controller have no such choice: they stay themselves).
-    pub fn greedy(&self) -> AnyController {
-        match self {
-            AnyController::Policy(p) => AnyController::Policy(p.greedy()),
-            other => other.clone(),
-        }
-    }
-
-    /// Distributed policies need one module per policy, permuted over the start cells.
-    pub fn policies_per_module(&self) -> Option<usize> {
-        match self {
-            AnyController::Policy(p) if p.is_distributed() => Some(p.policies().len()),
-            _ => None,
-        }
-    }
-}
-
-impl Controller for AnyController {
-    #[inline]
-    fn choose<R: Rng + ?Sized>(&mut self, turn: &Turn<'_>, rng: &mut R) -> Action {
-        match self {
-            AnyController::Random(c) => c.choose(turn, rng),
-            AnyController::Rules(c) => c.choose(turn, rng),
-            AnyController::Policy(c) => c.choose(turn, rng),
-        }
     }
 }
 

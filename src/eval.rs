@@ -1,7 +1,6 @@
 //! `srmr eval`: a policy or controller tested over many runs.
 
 use crate::cli::EvalArgs;
-use crate::controller::AnyController;
 use crate::progress;
 use crate::run::RunConfig;
 use anyhow::{bail, Result};
@@ -47,7 +46,7 @@ pub fn run(args: &EvalArgs, out: &mut dyn Write) -> Result<()> {
     {
         return eval_cubes(args, &file?, out);
     }
-    let chosen = AnyController::from_args(&args.controller)?;
+    let chosen = crate::controller::Chosen::from_args(&args.controller)?;
     let config = RunConfig::from_args(&args.run, &chosen)?;
     let mut sampled = chosen.controller;
     let mut greedy = sampled.greedy();

@@ -29,6 +29,7 @@ mod slurm;
 mod status;
 mod sweep;
 mod train;
+mod view;
 mod world;
 
 pub use cli::Cli;
@@ -71,6 +72,7 @@ where
         cli::Command::World(args) => world::run(args, out),
         cli::Command::Export(args) => export::run(args, out),
         cli::Command::Adapt(args) => adapt::run(args, out),
+        cli::Command::View(args) => view::run(args, out),
     };
     match result.and_then(|()| out.flush().map_err(anyhow::Error::from)) {
         Ok(()) => 0,

@@ -1,7 +1,6 @@
 //! `srmr play`: one run of a controller, shown, drawn or traced on request.
 
 use crate::cli::PlayArgs;
-use crate::controller::AnyController;
 use crate::limits::MAX_FRAME_CELLS;
 use crate::progress::{self, Steps, LONG_RUN};
 use crate::run::RunConfig;
@@ -25,7 +24,7 @@ pub fn run(args: &PlayArgs, out: &mut dyn Write) -> Result<()> {
     {
         return play_cubes(args, &file?, out);
     }
-    let chosen = AnyController::from_args(&args.controller)?;
+    let chosen = crate::controller::Chosen::from_args(&args.controller)?;
     let RunConfig {
         world,
         episode,

@@ -5,7 +5,8 @@
 //!
 //! - [`film_strip_svg`] / [`film_strip_png`]: the frames stacked
 //!   vertically, one row each, labelled `t = <step>` on the left, like the
-//!   paper's figures 5b and 8.
+//!   paper's figures 5b and 8. [`frame_svg`]: one frame, with the
+//!   [`CellGrid`] that finds the cell under a pixel (for `srmr view`).
 //! - [`animation_gif`]: one GIF frame per [`Frame`], labelled the same way
 //!   above the world; frames after the first store only the pixels that
 //!   changed, so long runs stay small.
@@ -91,6 +92,6 @@ pub use frame::{Frame, Recorder};
 pub use plotters::style::RGBColor;
 pub use rules::{rules_png, rules_svg, RulePicture};
 pub use scenery::Scenery;
-pub use strip::{film_strip_png, film_strip_svg};
+pub use strip::{film_strip_png, film_strip_svg, frame_svg, CellGrid};
 pub use style::{palette20, Style};
 pub use text::text_frames;

@@ -9,6 +9,7 @@ use crate::{font, output, DrawError, Frame, Style};
 use plotters::element::Text;
 use plotters::prelude::{BitMapBackend, DrawingBackend, IntoDrawingArea, SVGBackend};
 use plotters::style::text_anchor::{HPos, Pos, VPos};
+use srmr_lattice::Cell;
 use std::path::Path;
 
 /// SVG is vector; only keep coordinates far from i32 overflow.
@@ -38,6 +39,53 @@ pub fn film_strip_png(frames: &[Frame], style: &Style, path: &Path) -> Result<()
         strip.draw(&root, frames, style)?;
         root.present().map_err(DrawError::backend)
     })
+}
+
+/// Where the lattice lies in a [`frame_svg`] picture: cell `(x, y)` covers
+/// the pixels `left + (x - x_min) * cell ..` across and `top + (y_max - y)
+/// * cell ..` down, `cell` pixels each way.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct CellGrid {
+    pub x_min: i32,
+    pub y_max: i32,
+    pub cell: i32,
+    pub left: i32,
+    pub top: i32,
+}
+
+impl CellGrid {
+    /// The cell under pixel `(px, py)` (it may lie outside the picture's window).
+    pub fn cell_at(&self, px: f64, py: f64) -> Cell {
+        let cell = f64::from(self.cell);
+        let x = ((px - f64::from(self.left)) / cell).floor();
+        let y = ((py - f64::from(self.top)) / cell).floor();
+        let clamp = |v: f64| v.clamp(-1e9, 1e9) as i32;
+        Cell::new(
+            self.x_min.saturating_add(clamp(x)),
+            self.y_max.saturating_sub(clamp(y)),
+        )
+    }
+}
+
+/// One frame as a one-row film strip (SVG), and where its cells lie, for
+/// pictures a reader clicks on (`srmr view`).
+pub fn frame_svg(frame: &Frame, style: &Style) -> Result<(String, CellGrid), DrawError> {
+    let frames = std::slice::from_ref(frame);
+    let strip = Strip::plan(frames, style, SVG_SIDE_LIMIT, i64::MAX)?;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, strip.size).into_drawing_area();
+        strip.draw(&root, frames, style)?;
+        root.present().map_err(DrawError::backend)?;
+    }
+    let grid = CellGrid {
+        x_min: strip.window.x_min,
+        y_max: strip.window.y_max,
+        cell: strip.cell,
+        left: strip.pad + strip.label_w,
+        top: strip.pad,
+    };
+    Ok((svg, grid))
 }
 
 /// Sizes of everything, worked out before anything is drawn.
@@ -172,6 +220,27 @@ mod tests {
     fn attr(tag: &str, name: &str) -> i32 {
         let start = tag.find(&format!(" {name}=\"")).unwrap() + name.len() + 3;
         tag[start..].split('"').next().unwrap().parse().unwrap()
+    }
+
+    #[test]
+    fn a_frame_s_grid_finds_its_cells() {
+        let frame = square(3, 5);
+        let (svg, grid) = frame_svg(&frame, &Style::default()).unwrap();
+        assert!(svg.contains("t = 3"));
+        let c = f64::from(grid.cell);
+        for cell in &frame.cells {
+            // The centre of each module's square.
+            let px = f64::from(grid.left) + f64::from(cell.x - grid.x_min) * c + c / 2.0;
+            let py = f64::from(grid.top) + f64::from(grid.y_max - cell.y) * c + c / 2.0;
+            assert_eq!(grid.cell_at(px, py), *cell);
+        }
+        // The module fills are where the grid says.
+        let fill = rects_filled(&svg, palette20()[0])[0];
+        let (x, y) = (attr(fill, "x"), attr(fill, "y"));
+        assert_eq!(
+            grid.cell_at(f64::from(x) + 1.0, f64::from(y) + 1.0),
+            frame.cells[0]
+        );
     }
 
     #[test]

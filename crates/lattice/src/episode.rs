@@ -244,3 +244,177 @@ impl Episode {
         EpisodeResult { displacement }
     }
 }
+
+/// One turn as [`Stepper::turn`] took it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TurnTaken {
+    pub t: usize,
+    pub module: usize,
+    pub action: Action,
+    pub from: Cell,
+    /// `from` when the action was NOP or failed.
+    pub to: Cell,
+}
+
+/// An episode taken a turn at a time, with the turns, actions and random
+/// numbers of [`Episode::run`] (for viewers that pause between turns; runs
+/// use `Episode::run`). A step's turn order is drawn when the step before
+/// ends, where `run` draws it too, so the next module is always known.
+#[derive(Clone, Debug)]
+pub struct Stepper {
+    episode: Episode,
+    order: Vec<usize>,
+    /// Turns of step `t` taken.
+    next: usize,
+    t: usize,
+    start_x: Vec<i32>,
+}
+
+impl Stepper {
+    /// The episode's start on `robot`: draws step 0's turn order.
+    pub fn new<R: Rng + ?Sized>(episode: Episode, robot: &Robot, rng: &mut R) -> Stepper {
+        let mut order = vec![0; robot.len()];
+        if episode.steps > 0 {
+            episode.order.fill(&mut order, rng);
+        }
+        Stepper {
+            episode,
+            order,
+            next: 0,
+            t: 0,
+            start_x: robot.cells().iter().map(|c| c.x).collect(),
+        }
+    }
+
+    pub fn episode(&self) -> Episode {
+        self.episode
+    }
+
+    /// The time step, `0..=T` (`T` once the episode is over).
+    pub fn t(&self) -> usize {
+        self.t
+    }
+
+    /// Turns of the current step taken so far.
+    pub fn turns_taken(&self) -> usize {
+        self.next
+    }
+
+    pub fn is_over(&self) -> bool {
+        self.t == self.episode.steps
+    }
+
+    /// The current step's turn order.
+    pub fn order(&self) -> &[usize] {
+        &self.order
+    }
+
+    /// The module whose turn is next.
+    pub fn current(&self) -> Option<usize> {
+        (!self.is_over()).then(|| self.order[self.next])
+    }
+
+    /// Takes the next turn on `robot` (the robot this stepper started on);
+    /// `None` once the episode is over.
+    pub fn turn<C, R>(
+        &mut self,
+        robot: &mut Robot,
+        controller: &mut C,
+        rng: &mut R,
+    ) -> Option<TurnTaken>
+    where
+        C: Controller + ?Sized,
+        R: Rng + ?Sized,
+    {
+        let module = self.current()?;
+        let (i, ring) = robot.ring_of(module);
+        let turn = Turn {
+            t: self.t,
+            module,
+            robot,
+            ring,
+        };
+        let action = controller.choose(&turn, rng);
+        let from = robot.cell(module);
+        let to = robot.try_move_from(module, action, i, ring).unwrap_or(from);
+        let taken = TurnTaken {
+            t: self.t,
+            module,
+            action,
+            from,
+            to,
+        };
+        self.next += 1;
+        if self.next == self.order.len() {
+            self.next = 0;
+            self.t += 1;
+            if !self.is_over() {
+                self.episode.order.fill(&mut self.order, rng);
+            }
+        }
+        Some(taken)
+    }
+
+    /// Each module's East displacement so far.
+    pub fn result(&self, robot: &Robot) -> EpisodeResult {
+        EpisodeResult {
+            displacement: robot
+                .cells()
+                .iter()
+                .zip(&self.start_x)
+                .map(|(c, x0)| c.x - x0)
+                .collect(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod stepper_tests {
+    use super::*;
+    use crate::stream;
+
+    struct Random;
+    impl Controller for Random {
+        fn choose<R: Rng + ?Sized>(&mut self, _: &Turn<'_>, rng: &mut R) -> Action {
+            Action::ALL[rng.random_range(0..9)]
+        }
+    }
+
+    #[derive(Default)]
+    struct Turns(Vec<TurnTaken>);
+    impl Observer for Turns {
+        fn turn(&mut self, t: usize, module: usize, action: Action, from: Cell, to: Cell) {
+            self.0.push(TurnTaken {
+                t,
+                module,
+                action,
+                from,
+                to,
+            });
+        }
+    }
+
+    #[test]
+    fn a_turn_at_a_time_is_the_episode_run() {
+        for (seed, order) in (0..12).zip(TurnOrder::ALL.iter().cycle()) {
+            let episode = Episode {
+                steps: 30,
+                order: *order,
+            };
+            let start = Robot::block(9).unwrap();
+            let (mut a, mut b) = (start.clone(), start.clone());
+            let mut watched = Turns::default();
+            let ran = episode.run(&mut a, &mut Random, &mut stream(seed, 0), &mut watched);
+            let mut rng = stream(seed, 0);
+            let mut stepper = Stepper::new(episode, &b, &mut rng);
+            let mut taken = Vec::new();
+            while let Some(turn) = stepper.turn(&mut b, &mut Random, &mut rng) {
+                taken.push(turn);
+            }
+            assert_eq!(taken, watched.0, "seed {seed} {order:?}");
+            assert_eq!(a.cells(), b.cells());
+            assert_eq!(stepper.result(&b), ran);
+            assert!(stepper.is_over() && stepper.current().is_none());
+        }
+    }
+}

@@ -56,7 +56,9 @@ pub use action::{Action, ActionSet, Cell};
 pub use change::{
     draw, roster, Change, ChangeKind, ChangeSpec, Conditions, Effect, NewModules, Pick, Unmade,
 };
-pub use episode::{Controller, Episode, EpisodeResult, Observer, Turn, TurnOrder};
+pub use episode::{
+    Controller, Episode, EpisodeResult, Observer, Stepper, Turn, TurnOrder, TurnTaken,
+};
 pub use input::InputError;
 pub use neighbourhood::{forced_corners, geometric_moves, prescreen, Neighbourhood};
 pub use observe::{ExtendedObservation, Observation, Support};

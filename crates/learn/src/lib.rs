@@ -32,6 +32,7 @@
 //! ```
 
 mod adapt;
+mod any_controller;
 mod config;
 mod cube_films;
 mod cubes;
@@ -53,6 +54,7 @@ pub use adapt::{
     level, measure, run_keep, AdaptPlan, AdaptSettings, ArmCurve, ArmKind, ArmMeasure,
     ChangeMeasure, Film, Fork, Planned, Regime,
 };
+pub use any_controller::AnyController;
 pub use config::{complete_schedules, MAX_EPISODES, MAX_MAGNITUDE, MAX_RUNS, MAX_WORLD_MODULES};
 pub use config::{
     ConfigError, Incremental, Init, LearnConfig, Learner, Mode, ObservationKind, SupportKind,
@@ -78,7 +80,7 @@ pub use features::{extended_masks, indicator_masks, standard_masks, Mask};
 pub use file::PolicyFile;
 pub use gaps::{add_trace, Counts, Gaps};
 pub use policy::MAX_PARAMETERS;
-pub use policy::{Policy, Representation};
+pub use policy::{policy_for, Policy, Representation};
 pub use sampling::{sample, PolicyCache};
 pub use schedule::Schedule;
 pub use softmax::boltzmann;

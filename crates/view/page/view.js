@@ -1,0 +1,172 @@
+// srmr view: the page. Every change goes through srmr's JSON API; the page
+// draws what the server answers (the world as srmr draws it, as SVG).
+"use strict";
+const $ = (id) => document.getElementById(id);
+let state = null;
+let selected = null;
+let timer = null;
+
+async function api(method, path, body) {
+  const options = { method, headers: { "Content-Type": "application/json" } };
+  if (body !== undefined) options.body = JSON.stringify(body);
+  const reply = await fetch(path, options);
+  const data = await reply.json();
+  if (!reply.ok) throw new Error(data.error || reply.statusText);
+  return data;
+}
+
+// Runs one page action, shows its error (if any) and how long it took.
+async function act(name, work) {
+  const start = performance.now();
+  try {
+    await work();
+    $("message").textContent = "";
+  } catch (e) {
+    $("message").textContent = e.message;
+    stop();
+  }
+  const ms = performance.now() - start;
+  $("timing").textContent = `${name}: ${ms.toFixed(1)} ms`;
+  $("timing").dataset.ms = ms.toFixed(2);
+}
+
+function show(s) {
+  state = s;
+  $("world").innerHTML = s.svg || "";
+  const reward = Number(s.reward).toFixed(3);
+  $("status").textContent =
+    `t = ${s.t} / ${s.steps}, turn ${s.turn} of ${s.modules}, next module ${s.current ?? "–"}, ` +
+    `reward ${reward}, seed ${s.seed}, ${s.order}, ${s.controller}`;
+  $("status").dataset.t = s.t;
+  $("positions").textContent = s.cells.map((c, i) => `${i} ${c[0]} ${c[1]}`).join("\n");
+  $("play").disabled = s.over && !timer;
+  if (s.over) stop();
+  if (selected !== null && selected < s.modules) inspect({ index: selected });
+  else clearInspector();
+}
+
+function clearInspector() {
+  selected = null;
+  $("m-index").textContent = "–";
+  $("m-body").hidden = true;
+  $("m-hint").hidden = false;
+}
+
+// The 3x3 neighbourhood: bit k-1 for position k (1 N, 2 NE, 4 E, 8 SE, 16 S, 32 SW, 64 W, 128 NW).
+const LAYOUT = [[128, 1, 2], [64, 0, 4], [32, 16, 8]];
+
+async function inspect(where) {
+  const query = where.index !== undefined ? `index=${where.index}` : `x=${where.x}&y=${where.y}`;
+  const m = await api("GET", `/api/module?${query}`);
+  selected = m.module;
+  $("m-index").textContent = m.module;
+  $("m-hint").hidden = true;
+  $("m-body").hidden = false;
+  $("m-cell").textContent = `(${m.cell[0]}, ${m.cell[1]})`;
+  $("m-next").textContent = m.next ? ", next to move" : "";
+  const obs = $("m-obs");
+  obs.innerHTML = "";
+  for (const row of LAYOUT) {
+    for (const bit of row) {
+      const d = document.createElement("div");
+      if (bit === 0) { d.className = "self"; d.textContent = m.module; }
+      else if (m.observation & bit) d.className = "module";
+      else if (m.solid & bit) d.className = "solid";
+      obs.appendChild(d);
+    }
+  }
+  $("m-exec").textContent = m.executable.join(" ") || "none";
+  $("m-pre").textContent = m.prescreened.join(" ") || "none";
+  const choice = $("m-choice");
+  choice.innerHTML = "";
+  if (m.chooses.probabilities) {
+    const p = m.chooses.probabilities;
+    choice.innerHTML = "<p>the policy's probabilities:</p>";
+    m.actions.forEach((a, k) => {
+      const bar = document.createElement("div");
+      bar.className = "bar";
+      bar.innerHTML = `<span>${a.padEnd(4)}</span><span class="fill" style="width:${(p[k] * 8).toFixed(2)}em"></span><span>${p[k].toFixed(3)}</span>`;
+      choice.appendChild(bar);
+    });
+  } else if (m.chooses.action) {
+    const r = m.chooses.rule;
+    choice.innerHTML = `<p>the rules choose <b>${m.chooses.action}</b>` +
+      (r ? ` (the rule at line ${r.line}${r.comment ? ": " + r.comment : ""})` : " (no rule matches: NOP)") + "</p>";
+  }
+}
+
+function stop() {
+  if (timer) clearTimeout(timer);
+  timer = null;
+  $("play").textContent = "Play";
+}
+
+function tick() {
+  act("step", async () => show(await api("POST", "/api/step", { steps: 1 })));
+  if (state && !state.over) timer = setTimeout(tick, 1000 / Number($("speed").value));
+  else stop();
+}
+
+$("play").onclick = () => {
+  if (timer) { stop(); return; }
+  $("play").textContent = "Pause";
+  tick();
+};
+$("turn").onclick = () => act("turn", async () => show(await api("POST", "/api/step", { turns: 1 })));
+$("step").onclick = () => act("step", async () => show(await api("POST", "/api/step", { steps: 1 })));
+$("speed").oninput = () => { $("speed-value").textContent = $("speed").value; };
+$("reset").onclick = () => act("reset", async () => {
+  stop();
+  show(await api("POST", "/api/reset", {
+    seed: Number($("seed").value), order: $("order").value, steps: Number($("steps").value),
+  }));
+});
+$("controller").onchange = () => act("controller", async () => {
+  stop();
+  show(await api("POST", "/api/controller", { kind: $("controller").value }));
+});
+$("upload").onchange = () => act("load", async () => {
+  const file = $("upload").files[0];
+  if (!file) return;
+  const text = await file.text();
+  const kind = file.name.endsWith(".json") ? "policy" : "rules";
+  stop();
+  show(await api("POST", "/api/controller", { kind, text, name: file.name }));
+  let option = [...$("controller").options].find((o) => o.value === "file");
+  if (!option) { option = new Option("", "file"); $("controller").add(option); }
+  option.textContent = file.name;
+  $("controller").value = "file";
+});
+
+$("world").onclick = (event) => {
+  const svg = $("world").querySelector("svg");
+  if (!svg || !state || !state.grid.cell) return;
+  const box = svg.getBoundingClientRect();
+  const g = state.grid;
+  const x = g.x_min + Math.floor((event.clientX - box.left - g.left) / g.cell);
+  const y = g.y_max - Math.floor((event.clientY - box.top - g.top) / g.cell);
+  const mode = document.querySelector("input[name=mode]:checked").value;
+  if (mode === "inspect") {
+    act("inspect", async () => {
+      if (state.cells.some((c) => c[0] === x && c[1] === y)) await inspect({ x, y });
+      else clearInspector();
+    });
+  } else {
+    act("edit", async () => { stop(); show(await api("POST", "/api/edit", { x, y, what: mode })); });
+  }
+};
+
+act("load", async () => {
+  const s = await api("GET", "/api/state");
+  $("seed").value = s.seed;
+  $("order").value = s.order;
+  $("steps").value = s.steps;
+  if (![...$("controller").options].some((o) => o.value === s.controller)) {
+    const option = new Option(s.controller, "file");
+    $("controller").add(option);
+    $("controller").value = "file";
+  } else {
+    $("controller").value = s.controller;
+  }
+  show(s);
+});
