@@ -90,8 +90,9 @@ async function inspect(where) {
     });
   } else if (m.chooses.action) {
     const r = m.chooses.rule;
-    choice.innerHTML = `<p>the rules choose <b>${m.chooses.action}</b>` +
-      (r ? ` (the rule at line ${r.line}${r.comment ? ": " + r.comment : ""})` : " (no rule matches: NOP)") + "</p>";
+    choice.innerHTML = r
+      ? `<p>the rules choose <b>${m.chooses.action}</b>: the rule at line ${r.line}${r.comment ? " (" + r.comment + ")" : ""}</p>`
+      : "<p>no rule matches: <b>NOP</b></p>";
   }
 }
 

@@ -222,6 +222,8 @@ impl App {
             scenery: Scenery::of(robot, &self.world.task),
             number_modules: true,
             start_mark: None,
+            // Bigger than a film strip's: these cells are clicked on.
+            cell_px: 32,
             ..Style::default()
         };
         let picture = frame_svg(&Frame::of_robot(run.stepper.t(), robot), &style);
@@ -354,8 +356,14 @@ impl App {
             }
         }
         check_fits(&self.loaded.controller, cells.len()).map_err(bad)?;
-        let robot = Robot::with_obstacles(cells, obstacles)
+        Robot::with_obstacles(cells.clone(), obstacles.clone())
             .map_err(|e| bad(format!("not a valid robot: {e}")))?;
+        // Numbered as its shape file numbers it, so that `srmr play --shape`
+        // of the downloaded shape runs the same modules in the same turns.
+        let text = Shape::render_world(&cells, &obstacles);
+        let robot = Shape::parse(&text, "the edited robot")
+            .map_err(|e| bad(e.to_string()))?
+            .into_robot();
         self.world = World {
             start: robot,
             task: self.world.task.clone(),
