@@ -1,7 +1,9 @@
 //! `srmr view` in a real browser: headless Chromium driven through
 //! chromedriver (the W3C WebDriver protocol, over HTTP). The page loads,
 //! a module is added by a click, 20 steps are played by clicks, and the
-//! positions the page shows equal `srmr play`'s with the same seed. A
+//! positions the page shows equal `srmr play`'s with the same seed; then a
+//! short trial learns on that robot in the learning view, and its greedy
+//! policy runs and is inspected. A
 //! screenshot goes to `target/browser/view.png`; how long page actions take
 //! on 15 and 100 modules is printed. Needs `chromium` and `chromium-driver`
 //! (.ci/run installs them); `SRMR_SKIP_BROWSER=1` skips it.
@@ -84,7 +86,7 @@ impl Browser {
             std::thread::sleep(Duration::from_millis(50));
         }
         let caps = json!({ "capabilities": { "alwaysMatch": { "goog:chromeOptions": {
-            "args": ["--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=1300,800"]
+            "args": ["--headless=new", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--window-size=1300,1000"]
         }}}});
         let mut reply = agent
             .post(format!("{root}/session"))
@@ -295,6 +297,20 @@ fn the_page_edits_plays_and_shows_what_srmr_play_does() {
         times.push(browser.last_ms());
     }
     assert_eq!(browser.positions(), played(&shape, 3, 20));
+    // The learning view: a short trial on this robot, its curve drawn, and
+    // its greedy policy run as it learns.
+    browser.script("document.getElementById('episodes').value = 600;");
+    browser.click("#learn");
+    browser.wait_for("document.getElementById('train-status').textContent.endsWith('(done)')");
+    browser.wait_for("state.controller === 'learned (greedy, 600 episodes)' && state.t >= 12");
+    browser.click("#play");
+    browser.wait_for("!document.querySelector('#curve').hidden && document.querySelectorAll('#curve polyline').length === 1");
+    let (x, y) = {
+        let c = browser.script("return state.cells[0];");
+        (c[0].as_i64().unwrap() as i32, c[1].as_i64().unwrap() as i32)
+    };
+    browser.click_at(cell_point(&browser, x, y));
+    browser.wait_for("document.querySelectorAll('#m-choice .bar').length === 9");
     let picture = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("../browser/view.png");
     browser.screenshot(&picture);
     // 100 modules: the same action, timed.

@@ -90,4 +90,4 @@ pub use stats::{
     standard_error, welch_t_test, SmoothedPoint, TTest,
 };
 pub use td::{TdKind, TdLearner};
-pub use trial::{initial_policy, set_partial_policy, train, CurvePoint, Trained};
+pub use trial::{initial_policy, set_partial_policy, train, train_watched, CurvePoint, Trained};

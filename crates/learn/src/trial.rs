@@ -80,8 +80,28 @@ pub fn train(
     config: &LearnConfig,
     world: &World,
     seed: u64,
-    mut on_episode: impl FnMut(&CurvePoint),
+    on_episode: impl FnMut(&CurvePoint),
 ) -> Trained {
+    train_watched(config, world, seed, on_episode, 0, |_, _| {})
+}
+
+/// [`train`], and every `every` episodes (0: never) `watch` sees how many
+/// episodes are done and the policies as they are then (a TD learner's as
+/// its Q-table), for viewers that show a trial as it learns. The trial is
+/// the same as `train`'s.
+pub fn train_watched(
+    config: &LearnConfig,
+    world: &World,
+    seed: u64,
+    mut on_episode: impl FnMut(&CurvePoint),
+    every: u64,
+    mut watch: impl FnMut(u64, &[Policy]),
+) -> Trained {
+    let mut done = 0u64;
+    let mut due = move || {
+        done += 1;
+        (every > 0 && done.is_multiple_of(every)).then_some(done)
+    };
     let mut rng = stream(seed, 0);
     let (alpha, beta) = (config.alpha(), config.beta());
     let episode = Episode {
@@ -137,6 +157,9 @@ pub fn train(
                     step(&robot, &mut |r, a, b| {
                         gaps.learn(r, &episode, a, b, &mut rng).robot
                     });
+                    if let Some(done) = due() {
+                        watch(done, gaps.policies());
+                    }
                 }
             }
             gaps.into_policies()
@@ -156,6 +179,15 @@ pub fn train(
                     step(&robot, &mut |r, a, b| {
                         td.learn(r, &episode, a, b, &mut rng).robot
                     });
+                    if let Some(done) = due() {
+                        let q = Policy {
+                            space: td.space,
+                            representation: Representation::Tabular,
+                            theta: td.q.clone(),
+                            beta: 0.0,
+                        };
+                        watch(done, std::slice::from_ref(&q));
+                    }
                 }
             }
             vec![Policy {

@@ -39,10 +39,21 @@ function show(s) {
     `reward ${reward}, seed ${s.seed}, ${s.order}, ${s.controller}`;
   $("status").dataset.t = s.t;
   $("positions").textContent = s.cells.map((c, i) => `${i} ${c[0]} ${c[1]}`).join("\n");
+  showController(s.controller);
   $("play").disabled = s.over && !timer;
   if (s.over) stop();
   if (selected !== null && selected < s.modules) inspect({ index: selected });
   else clearInspector();
+}
+
+// The controller menu names what runs: hand, random, or a file or trial.
+function showController(name) {
+  const menu = $("controller");
+  if ([...menu.options].some((o) => o.value === name)) { menu.value = name; return; }
+  let option = [...menu.options].find((o) => o.value === "file");
+  if (!option) { option = new Option("", "file"); menu.add(option); }
+  option.textContent = name;
+  menu.value = "file";
 }
 
 function clearInspector() {
@@ -133,10 +144,6 @@ $("upload").onchange = () => act("load", async () => {
   const kind = file.name.endsWith(".json") ? "policy" : "rules";
   stop();
   show(await api("POST", "/api/controller", { kind, text, name: file.name }));
-  let option = [...$("controller").options].find((o) => o.value === "file");
-  if (!option) { option = new Option("", "file"); $("controller").add(option); }
-  option.textContent = file.name;
-  $("controller").value = "file";
 });
 
 $("world").onclick = (event) => {
@@ -157,17 +164,49 @@ $("world").onclick = (event) => {
   }
 };
 
+// The learning view: a trial on this robot, its curve, and (when followed)
+// its latest policy run greedily from t = 0 each time one comes.
+let lastSnapshot = null;
+
+function drawCurve(t) {
+  const svg = $("curve");
+  if (!t.curve.length) { svg.hidden = true; return; }
+  svg.hidden = false;
+  const [w, h, pad] = [420, 150, 28];
+  const ys = t.curve.map((p) => p[1]);
+  const lo = Math.min(0, ...ys), hi = Math.max(1e-9, ...ys);
+  const x = (e) => pad + (w - 2 * pad) * e / Math.max(1, t.episodes);
+  const y = (r) => h - pad + (2 * pad - h) * (r - lo) / (hi - lo);
+  const points = t.curve.map((p) => `${x(p[0]).toFixed(1)},${y(p[1]).toFixed(1)}`).join(" ");
+  svg.innerHTML = `<polyline points="${points}"/>` +
+    `<text x="${pad}" y="${h - 8}">0</text><text x="${w - pad}" y="${h - 8}" text-anchor="end">${t.episodes} episodes</text>` +
+    `<text x="4" y="${pad - 8}">reward ${hi.toFixed(2)}</text><text x="4" y="${h - pad}">${lo.toFixed(2)}</text>`;
+}
+
+async function pollTrain() {
+  const t = await api("GET", "/api/train");
+  $("train-status").textContent = `${t.done} / ${t.episodes} episodes` + (t.running ? "" : " (done)");
+  drawCurve(t);
+  if ($("follow").checked && t.snapshot !== null && t.snapshot !== lastSnapshot) {
+    lastSnapshot = t.snapshot;
+    show(await api("POST", "/api/controller", { kind: "learned" }));
+    if (!timer) { $("play").textContent = "Pause"; tick(); }
+  }
+  if (t.running) setTimeout(() => act("learning", pollTrain), 500);
+}
+
+$("learn").onclick = () => act("learn", async () => {
+  await api("POST", "/api/train", {
+    episodes: Number($("episodes").value), learner: $("learner").value, mode: $("mode").value,
+  });
+  lastSnapshot = null;
+  await pollTrain();
+});
+
 act("load", async () => {
   const s = await api("GET", "/api/state");
   $("seed").value = s.seed;
   $("order").value = s.order;
   $("steps").value = s.steps;
-  if (![...$("controller").options].some((o) => o.value === s.controller)) {
-    const option = new Option(s.controller, "file");
-    $("controller").add(option);
-    $("controller").value = "file";
-  } else {
-    $("controller").value = s.controller;
-  }
   show(s);
 });

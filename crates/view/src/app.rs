@@ -1,6 +1,7 @@
 //! The viewer's state and its JSON API, without any network: [`App::handle`]
 //! answers one request. A request that is refused changes nothing.
 
+use crate::learning::{Trial, MAX_EPISODES};
 use crate::Reply;
 use serde::{Deserialize, Serialize};
 use serde_json::{json, Value};
@@ -10,7 +11,9 @@ use srmr_lattice::limits::MAX_STEPS;
 use srmr_lattice::{
     stream, Action, Cell, Episode, Robot, Shape, SimRng, Stepper, Turn, TurnOrder, TurnTaken, World,
 };
-use srmr_learn::{policy_for, AnyController, PolicyController, PolicyFile};
+use srmr_learn::{
+    policy_for, AnyController, LearnConfig, Learner, Mode, PolicyController, PolicyFile,
+};
 
 /// Most turns one request may take (a few milliseconds of work).
 pub const MAX_TURNS_A_REQUEST: usize = 1_000_000;
@@ -91,6 +94,8 @@ pub struct App {
     seed: u64,
     loaded: Loaded,
     run: Run,
+    /// The learning view's trial, once one was started.
+    trial: Option<Trial>,
 }
 
 fn bad(problem: impl Into<String>) -> Reply {
@@ -152,6 +157,17 @@ enum Kind {
     Random,
     Rules,
     Policy,
+    /// The learning view's latest policy, greedy.
+    Learned,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TrainRequest {
+    episodes: Option<u64>,
+    learner: Option<Learner>,
+    mode: Option<Mode>,
+    seed: Option<u64>,
 }
 
 #[derive(Deserialize)]
@@ -175,6 +191,7 @@ impl App {
             seed,
             loaded,
             run,
+            trial: None,
         })
     }
 
@@ -189,13 +206,18 @@ impl App {
             ("GET", "/api/module") => self.module(query),
             ("POST", "/api/controller") => self.controller(body_bytes),
             ("GET", "/api/trace") => return self.trace(),
+            ("POST", "/api/train") => self.train(body_bytes),
+            ("GET", "/api/train") => Ok(self.trial.as_ref().map_or_else(
+                || json!({ "running": false, "done": 0, "episodes": 0, "curve": [], "snapshot": null }),
+                Trial::state,
+            )),
             ("GET", "/api/shape") => {
                 let text =
                     Shape::render_world(self.world.start.cells(), self.world.start.obstacles());
                 return Reply::text(200, "text/plain; charset=utf-8", text);
             }
             (_, "/api/state" | "/api/step" | "/api/reset" | "/api/edit" | "/api/module")
-            | (_, "/api/controller" | "/api/trace" | "/api/shape") => {
+            | (_, "/api/controller" | "/api/trace" | "/api/shape" | "/api/train") => {
                 return Reply::json(
                     405,
                     &json!({ "error": format!("{method} is not allowed on {route}") }),
@@ -460,11 +482,51 @@ impl App {
                 let file = PolicyFile::parse(text, name).map_err(|e| bad(e.to_string()))?;
                 Loaded::policy(&file, name)
             }
+            Kind::Learned => {
+                let (done, policies) = self
+                    .trial
+                    .as_ref()
+                    .and_then(Trial::snapshot)
+                    .ok_or_else(|| bad("nothing learned yet: start a trial (POST /api/train)"))?;
+                Loaded {
+                    name: format!("learned (greedy, {done} episodes)"),
+                    controller: AnyController::Policy(PolicyController::new(policies, true)),
+                }
+            }
         };
         check_fits(&loaded.controller, self.world.start.len()).map_err(bad)?;
         self.loaded = loaded;
         self.restart();
         Ok(self.state())
+    }
+
+    /// Starts a learning trial on the world as it is now (its start robot,
+    /// obstacles and task) with the episode's steps and turn order.
+    fn train(&mut self, bytes: &[u8]) -> Result<Value, Reply> {
+        let req: TrainRequest = body(bytes)?;
+        if self.trial.as_ref().is_some_and(Trial::running) {
+            return Err(bad("a trial is running; wait for it to end"));
+        }
+        let episodes = req.episodes.unwrap_or(2_000);
+        if !(1..=MAX_EPISODES).contains(&episodes) {
+            return Err(bad(format!(
+                "episodes must be from 1 to {MAX_EPISODES}, not {episodes}"
+            )));
+        }
+        let config = LearnConfig {
+            learner: req.learner.unwrap_or_default(),
+            mode: req.mode.unwrap_or_default(),
+            episodes,
+            modules: self.world.start.len(),
+            steps: self.episode.steps,
+            order: self.episode.order,
+            ..LearnConfig::default()
+        };
+        let config = config.resolve().map_err(|e| bad(e.to_string()))?;
+        let trial = Trial::start(config, self.world.clone(), req.seed.unwrap_or(self.seed));
+        let state = trial.state();
+        self.trial = Some(trial);
+        Ok(state)
     }
 
     /// The run so far as JSON Lines, as `srmr play --trace` writes it.

@@ -5,6 +5,9 @@
 //! - [`App`]: the world, the controller and the episode being watched, and
 //!   [`App::handle`], which answers one API request with a [`Reply`]
 //!   (tested without any network).
+//! - the learning view: a trial on the current world in a thread of its
+//!   own (`srmr_learn::train_watched`), its curve and latest policies read
+//!   through the API while it runs.
 //! - [`serve`]: the HTTP server around an `App`, on loopback by default,
 //!   with request bodies capped at [`MAX_BODY`] bytes.
 //!
@@ -22,6 +25,7 @@
 //! ```
 
 mod app;
+mod learning;
 mod server;
 
 pub use app::{App, Loaded, MAX_MODULES, MAX_TURNS_A_REQUEST};

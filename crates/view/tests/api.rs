@@ -426,3 +426,82 @@ fn controllers_load_from_uploads() {
         "request body",
     );
 }
+
+#[test]
+fn learning_on_the_current_robot() {
+    let mut view = app(6, "hand");
+    let idle = ok(&mut view, "GET", "/api/train", "");
+    assert_eq!(idle["running"], false);
+    refused(
+        &mut view,
+        "POST",
+        "/api/controller",
+        r#"{"kind": "learned"}"#,
+        400,
+        "nothing learned yet",
+    );
+    refused(
+        &mut view,
+        "POST",
+        "/api/train",
+        r#"{"episodes": 0}"#,
+        400,
+        "episodes must be from 1",
+    );
+    refused(
+        &mut view,
+        "POST",
+        "/api/train",
+        r#"{"learner": "magic"}"#,
+        400,
+        "request body",
+    );
+    let started = ok(
+        &mut view,
+        "POST",
+        "/api/train",
+        r#"{"episodes": 300, "seed": 2}"#,
+    );
+    assert_eq!(started["episodes"], 300);
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    let done = loop {
+        let t = ok(&mut view, "GET", "/api/train", "");
+        if t["running"] == false {
+            break t;
+        }
+        assert!(
+            std::time::Instant::now() < deadline,
+            "300 episodes took over a minute"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    assert_eq!(
+        (done["done"].as_u64(), done["snapshot"].as_u64()),
+        (Some(300), Some(300))
+    );
+    assert!(!done["curve"].as_array().unwrap().is_empty());
+    let s = ok(
+        &mut view,
+        "POST",
+        "/api/controller",
+        r#"{"kind": "learned"}"#,
+    );
+    assert_eq!(s["controller"], "learned (greedy, 300 episodes)");
+    ok(&mut view, "POST", "/api/step", r#"{"steps": 5}"#);
+    // The trial is `srmr_learn::train`'s with the same config and seed.
+    let config = srmr_learn::LearnConfig {
+        episodes: 300,
+        modules: 6,
+        ..srmr_learn::LearnConfig::default()
+    }
+    .resolve()
+    .unwrap();
+    let world = World::flat(Robot::block(6).unwrap());
+    let trained = srmr_learn::train(&config, &world, 2, |_| {});
+    let curve = done["curve"].as_array().unwrap();
+    let last = curve.last().unwrap()[1].as_f64().unwrap();
+    let block = 300usize.div_ceil(200).max(1);
+    let tail = &trained.curve[(curve.len() - 1) * block..];
+    let mean = tail.iter().map(|p| p.reward).sum::<f64>() / tail.len() as f64;
+    assert!((last - mean).abs() < 1e-12, "{last} against {mean}");
+}
