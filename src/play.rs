@@ -11,7 +11,7 @@ use srmr_draw::{
     Frame, Scenery, Style,
 };
 use srmr_lab::files::{check_distinct, commit_all, Output};
-use srmr_lattice::{stream, Action, Cell, Observer, Robot};
+use srmr_lattice::{stream, Action, Cell, Observer, Robot, TraceLine, TurnTaken};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -335,28 +335,19 @@ impl Observer for &mut Watch {
 
     fn turn(&mut self, t: usize, module: usize, action: Action, from: Cell, to: Cell) {
         if let Some(trace) = &mut self.trace {
-            trace.line(&TurnLine {
+            trace.line(&TraceLine::from(TurnTaken {
                 t,
                 module,
                 action,
-                from: [from.x, from.y],
-                to: [to.x, to.y],
-            });
+                from,
+                to,
+            }));
         }
     }
 
     fn step_end(&mut self, t: usize, robot: &Robot) {
         self.keep(t + 1, robot);
     }
-}
-
-#[derive(Serialize)]
-struct TurnLine {
-    t: usize,
-    module: usize,
-    action: Action,
-    from: [i32; 2],
-    to: [i32; 2],
 }
 
 /// JSON Lines written to a temporary file, moved into place at the end;

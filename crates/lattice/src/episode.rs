@@ -256,6 +256,29 @@ pub struct TurnTaken {
     pub to: Cell,
 }
 
+/// A turn as a line of a trace (`srmr play --trace`, `srmr view`'s
+/// download), its cells as `[x, y]`, its keys in this order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub struct TraceLine {
+    pub t: usize,
+    pub module: usize,
+    pub action: Action,
+    pub from: [i32; 2],
+    pub to: [i32; 2],
+}
+
+impl From<TurnTaken> for TraceLine {
+    fn from(turn: TurnTaken) -> TraceLine {
+        TraceLine {
+            t: turn.t,
+            module: turn.module,
+            action: turn.action,
+            from: [turn.from.x, turn.from.y],
+            to: [turn.to.x, turn.to.y],
+        }
+    }
+}
+
 /// An episode taken a turn at a time, with the turns, actions and random
 /// numbers of [`Episode::run`] (for viewers that pause between turns; runs
 /// use `Episode::run`). A step's turn order is drawn when the step before
@@ -327,6 +350,8 @@ impl Stepper {
         R: Rng + ?Sized,
     {
         let module = self.current()?;
+        // The body of `Episode::run`'s loop, written out again so that the
+        // hot path stays as measured.
         let (i, ring) = robot.ring_of(module);
         let turn = Turn {
             t: self.t,

@@ -57,7 +57,7 @@ pub use change::{
     draw, roster, Change, ChangeKind, ChangeSpec, Conditions, Effect, NewModules, Pick, Unmade,
 };
 pub use episode::{
-    Controller, Episode, EpisodeResult, Observer, Stepper, Turn, TurnOrder, TurnTaken,
+    Controller, Episode, EpisodeResult, Observer, Stepper, TraceLine, Turn, TurnOrder, TurnTaken,
 };
 pub use input::InputError;
 pub use neighbourhood::{forced_corners, geometric_moves, prescreen, Neighbourhood};

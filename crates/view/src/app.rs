@@ -3,13 +3,14 @@
 
 use crate::learning::{Trial, MAX_EPISODES};
 use crate::Reply;
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 use serde_json::{json, Value};
 use srmr_control::{builtin, RuleSet, Uniform};
 use srmr_draw::{frame_svg, Frame, Scenery, Style};
 use srmr_lattice::limits::MAX_STEPS;
 use srmr_lattice::{
-    stream, Action, Cell, Episode, Robot, Shape, SimRng, Stepper, Turn, TurnOrder, TurnTaken, World,
+    stream, Action, Cell, Episode, Robot, Shape, SimRng, Stepper, TraceLine, Turn, TurnOrder,
+    TurnTaken, World,
 };
 use srmr_learn::{
     policy_for, AnyController, LearnConfig, Learner, Mode, PolicyController, PolicyFile,
@@ -272,7 +273,7 @@ impl App {
             "obstacles": pairs(robot.obstacles()),
             "outline": pairs(&self.world.task.outline()),
             "turns_taken": run.trace.len(),
-            "last": run.trace.last().map(turn_line),
+            "last": run.trace.last().map(|&t| TraceLine::from(t)),
             "svg": svg,
             "grid": grid,
         })
@@ -535,30 +536,10 @@ impl App {
             serde_json::to_string(&json!({ "cells": pairs(&self.run.start) })).expect("serializes");
         out.push('\n');
         for t in &self.run.trace {
-            out += &serde_json::to_string(&turn_line(t)).expect("serializes");
+            out += &serde_json::to_string(&TraceLine::from(*t)).expect("serializes");
             out.push('\n');
         }
         Reply::text(200, "application/x-ndjson", out)
-    }
-}
-
-/// A turn as a line of `srmr play --trace` (its keys in that order).
-#[derive(Serialize)]
-struct TurnLine {
-    t: usize,
-    module: usize,
-    action: Action,
-    from: [i32; 2],
-    to: [i32; 2],
-}
-
-fn turn_line(t: &TurnTaken) -> TurnLine {
-    TurnLine {
-        t: t.t,
-        module: t.module,
-        action: t.action,
-        from: pair(t.from),
-        to: pair(t.to),
     }
 }
 
