@@ -2,7 +2,7 @@
 # The Python tests: builds the `srmr` package into a virtual environment
 # (target/python-venv, made if missing, with maturin, numpy, gymnasium,
 # pettingzoo, pytest and pillow from the package index) and runs pytest.
-# `cargo test` runs this (tests/python.rs), with SRMR_BIN set to the binary.
+# `cargo test` runs this (tests/cli/python.rs), with SRMR_BIN set to the binary.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 venv="${SRMR_VENV:-$root/target/python-venv}"

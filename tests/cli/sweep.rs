@@ -6,8 +6,7 @@ use srmr_lab::{pilot_jobs, plan, read_catalogue, tuning, Scale};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
-#[path = "common/trials.rs"]
-mod trials;
+use crate::trials;
 use trials::{results, wait_for_trials};
 
 const CONFIG: &str = "modules = 6\nepisodes = 300\nsteps = 20\n[test]\nruns = 3\nsteps = 20\n";

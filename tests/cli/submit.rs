@@ -1,6 +1,6 @@
 //! `--slurm` without a cluster (its dry run and bad input) and `srmr
 //! status` of a directory filled by local shards. The submissions
-//! themselves run on a real Slurm in tests/slurm.rs.
+//! themselves run on a real Slurm in tests/cli/slurm.rs.
 
 use assert_cmd::Command;
 use std::path::Path;

@@ -8,8 +8,7 @@
 //! `up` started, also when the test fails. Set `SRMR_SKIP_SLURM=1` to skip
 //! it. See docs/slurm.md.
 
-#[path = "common/trials.rs"]
-mod trials;
+use crate::trials;
 
 use std::collections::BTreeMap;
 use std::os::unix::fs::MetadataExt;
@@ -135,6 +134,7 @@ fn srmr_on_a_real_slurm() {
         println!("SRMR_SKIP_SLURM=1: skipping the Slurm cluster test");
         return;
     }
+    let _heavy = crate::heavy();
     let start = Instant::now();
     let cluster = Cluster::up();
     let up = start.elapsed();

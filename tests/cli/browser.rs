@@ -266,6 +266,7 @@ fn the_page_edits_plays_and_shows_what_srmr_play_does() {
         println!("SRMR_SKIP_BROWSER=1: skipping the browser test");
         return;
     }
+    let _heavy = crate::heavy();
     let started = Instant::now();
     let browser = Browser::start();
     let (_view, url) = viewer(&["--seed", "3"]);

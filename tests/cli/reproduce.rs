@@ -6,8 +6,7 @@ use predicates::prelude::*;
 use srmr_lab::{read_catalogue, Scale};
 use std::path::{Path, PathBuf};
 
-#[path = "common/trials.rs"]
-mod trials;
+use crate::trials;
 use trials::{results, wait_for_trials};
 
 fn catalogue() -> PathBuf {

@@ -6,6 +6,7 @@ use std::process::Command;
 
 #[test]
 fn python_package() {
+    let _heavy = crate::heavy();
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/python/test.sh");
     let out = Command::new("bash")
         .arg(script)
