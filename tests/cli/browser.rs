@@ -6,7 +6,7 @@
 //! policy runs and is inspected. A
 //! screenshot goes to `target/browser/view.png`; how long page actions take
 //! on 15 and 100 modules is printed. Needs `chromium` and `chromium-driver`
-//! (.ci/run installs them); `SRMR_SKIP_BROWSER=1` skips it.
+//! (installed with apt-get if missing); `SRMR_SKIP_BROWSER=1` skips it.
 
 use base64::Engine;
 use serde_json::{json, Value};
@@ -55,6 +55,46 @@ fn viewer(args: &[&str]) -> (Killed, String) {
     (Killed(child), url)
 }
 
+/// Whether `program` is on the PATH.
+fn found(program: &str) -> bool {
+    Command::new("sh")
+        .args(["-c", &format!("command -v {program}")])
+        .output()
+        .is_ok_and(|o| o.status.success())
+}
+
+/// Installs Debian's `chromium` and `chromium-driver` if either is missing
+/// (as `tests/slurm/cluster.sh` installs Slurm): apt-get, as root.
+fn ensure_chromium() {
+    if found("chromium") && found("chromedriver") {
+        return;
+    }
+    let install = || {
+        Command::new("apt-get")
+            .args([
+                "install",
+                "-y",
+                "-qq",
+                "--no-install-recommends",
+                "chromium",
+                "chromium-driver",
+            ])
+            .env("DEBIAN_FRONTEND", "noninteractive")
+            .stdout(Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success())
+    };
+    if !install() {
+        let _ = Command::new("apt-get").args(["update", "-qq"]).status();
+        install();
+    }
+    assert!(
+        found("chromium") && found("chromedriver"),
+        "chromium and chromedriver are missing, and `apt-get install chromium chromium-driver` \
+         failed (it needs root); SRMR_SKIP_BROWSER=1 skips this test"
+    );
+}
+
 /// One WebDriver session.
 struct Browser {
     agent: ureq::Agent,
@@ -64,6 +104,7 @@ struct Browser {
 
 impl Browser {
     fn start() -> Browser {
+        ensure_chromium();
         let port = free_port();
         let driver = Command::new("chromedriver")
             .arg(format!("--port={port}"))

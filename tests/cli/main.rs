@@ -22,9 +22,8 @@ mod sweep;
 mod train;
 mod view;
 
-/// Held by the tests that load the whole machine (the Python package's
-/// build, the Slurm cluster, the browser), so that they run one at a time
-/// and the browser's timings are not taken beside a build.
+/// Held by the Python package's test (its build loads both cores) and the
+/// browser test, so that the browser's timings are not taken beside a build.
 pub static HEAVY: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 /// [`HEAVY`], also after a test that held it failed.

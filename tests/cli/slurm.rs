@@ -134,7 +134,6 @@ fn srmr_on_a_real_slurm() {
         println!("SRMR_SKIP_SLURM=1: skipping the Slurm cluster test");
         return;
     }
-    let _heavy = crate::heavy();
     let start = Instant::now();
     let cluster = Cluster::up();
     let up = start.elapsed();

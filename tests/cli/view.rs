@@ -140,4 +140,10 @@ fn another_host_is_warned_about_and_bad_options_refused() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--modules 0"));
+    let out = Command::new(env!("CARGO_BIN_EXE_srmr"))
+        .args(["view", "--port", "0", "--modules", "20000"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("at most 10000"));
 }

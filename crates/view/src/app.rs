@@ -18,7 +18,7 @@ use srmr_learn::{
 
 /// Most turns one request may take (a few milliseconds of work).
 pub const MAX_TURNS_A_REQUEST: usize = 1_000_000;
-/// Most modules the viewer edits a robot up to.
+/// Most modules of a robot the viewer shows (each is drawn on every answer).
 pub const MAX_MODULES: usize = 10_000;
 
 /// The controller running the robot, and its name for the page.
@@ -184,6 +184,12 @@ struct ControllerRequest {
 impl App {
     /// A viewer of `world` run by `loaded`, episodes of `episode` seeded with `seed`.
     pub fn new(world: World, episode: Episode, seed: u64, loaded: Loaded) -> Result<App, String> {
+        if world.start.len() > MAX_MODULES {
+            return Err(format!(
+                "the robot has {} modules; srmr view shows robots of at most {MAX_MODULES}",
+                world.start.len()
+            ));
+        }
         check_fits(&loaded.controller, world.start.len())?;
         let run = Run::new(&world, episode, seed, &loaded.controller);
         Ok(App {
