@@ -47,6 +47,15 @@ fn config() -> Config {
     }
 }
 
+/// The project's catalogue at paper scale, read once: every accepted
+/// paper-results mutant is looked up with its references.
+fn paper_catalogue() -> &'static [Experiment] {
+    static CATALOGUE: std::sync::OnceLock<Vec<Experiment>> = std::sync::OnceLock::new();
+    CATALOGUE.get_or_init(|| {
+        srmr_lab::read_catalogue(&root().join("experiments"), Scale::Paper).unwrap()
+    })
+}
+
 /// A refusal names the source and a line: `name:LINE: ...`.
 fn names_the_line(message: &str, name: &str) -> bool {
     message
@@ -169,7 +178,7 @@ proptest! {
         let input = text(&bytes);
         case(&format!("paper results {input:?}"), || {
             if let Ok(paper) = PaperResults::parse(&input) {
-                for e in srmr_lab::read_catalogue(&root().join("experiments"), Scale::Paper).unwrap() {
+                for e in paper_catalogue() {
                     for c in &e.conditions {
                         for r in &c.paper {
                             let _ = paper.get(r);
