@@ -113,16 +113,22 @@ function stop() {
   $("play").textContent = "Play";
 }
 
-function tick() {
-  act("step", async () => show(await api("POST", "/api/step", { steps: 1 })));
-  if (state && !state.over) timer = setTimeout(tick, 1000 / Number($("speed").value));
+// Playing while `timer` is set; the next step is asked for only once the
+// last one is drawn, so slow answers never pile up.
+async function tick() {
+  await act("step", async () => show(await api("POST", "/api/step", { steps: 1 })));
+  if (timer !== null && state && !state.over) timer = setTimeout(tick, 1000 / Number($("speed").value));
   else stop();
 }
 
-$("play").onclick = () => {
-  if (timer) { stop(); return; }
+function play() {
   $("play").textContent = "Pause";
-  tick();
+  timer = setTimeout(tick, 0);
+}
+
+$("play").onclick = () => {
+  if (timer) stop();
+  else play();
 };
 $("turn").onclick = () => act("turn", async () => show(await api("POST", "/api/step", { turns: 1 })));
 $("step").onclick = () => act("step", async () => show(await api("POST", "/api/step", { steps: 1 })));
@@ -190,7 +196,7 @@ async function pollTrain() {
   if ($("follow").checked && t.snapshot !== null && t.snapshot !== lastSnapshot) {
     lastSnapshot = t.snapshot;
     show(await api("POST", "/api/controller", { kind: "learned" }));
-    if (!timer) { $("play").textContent = "Pause"; tick(); }
+    if (!timer) play();
   }
   if (t.running) setTimeout(() => act("learning", pollTrain), 500);
 }
