@@ -240,6 +240,14 @@ impl Browser {
     }
 }
 
+impl Drop for Browser {
+    /// Ends the session, which quits Chromium (killing chromedriver alone
+    /// would leave it running), then chromedriver goes with `_driver`.
+    fn drop(&mut self) {
+        let _ = self.agent.delete(&self.base).call();
+    }
+}
+
 /// Where cell `(x, y)`'s centre is in the window, from the picture's grid.
 fn cell_point(browser: &Browser, x: i32, y: i32) -> (i64, i64) {
     let v = browser.script(
