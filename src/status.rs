@@ -33,10 +33,7 @@ struct Report {
 }
 
 fn age(claim: &Claim) -> String {
-    let now = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| d.as_secs());
-    let s = now.saturating_sub(claim.started);
+    let s = shards::now().saturating_sub(claim.started);
     format!("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60)
 }
 
