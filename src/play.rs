@@ -173,8 +173,8 @@ fn play_cubes(
 ) -> Result<()> {
     let r = &args.run;
     let (mut robot, task) = crate::cubes::start(r, file)?;
-    if args.show || args.trace.is_some() {
-        bail!("3D runs are drawn with --svg and --gif only so far (no --show or --trace)");
+    if args.show {
+        bail!("3D runs are drawn with --svg and --gif (no --show)");
     }
     let steps = r.steps.unwrap_or(file.config.test.steps);
     if steps > srmr_lattice::limits::MAX_STEPS {
@@ -200,10 +200,15 @@ fn play_cubes(
             kept.saturating_mul(modules)
         );
     }
-    let (named, mut outputs) = outputs(&[("--svg", &args.svg), ("--gif", &args.gif)])?;
+    let (named, mut outputs) = outputs(&[
+        ("--trace", &args.trace),
+        ("--svg", &args.svg),
+        ("--gif", &args.gif),
+    ])?;
     let mut frames = CubeFrames {
         keep,
         frames: Vec::new(),
+        trace: args.trace.is_some().then(|| Trace::new(outputs.remove(0))),
     };
     let episode = srmr_cubes::Episode {
         steps,
@@ -228,6 +233,9 @@ fn play_cubes(
     )?;
     let style = Style::default();
     let mut finished = Vec::new();
+    if let Some(trace) = frames.trace.take() {
+        finished.push(trace.finish()?);
+    }
     if args.svg.is_some() {
         let chosen: Vec<CubeFrame> = frames
             .frames
@@ -251,10 +259,12 @@ fn play_cubes(
     Ok(())
 }
 
-/// Keeps a 3D run's frames: of the `keep` steps, or of every step.
+/// Keeps a 3D run's frames (of the `keep` steps, or of every step) and
+/// writes its trace.
 struct CubeFrames {
     keep: Option<Vec<usize>>,
     frames: Vec<CubeFrame>,
+    trace: Option<Trace>,
 }
 
 impl CubeFrames {
@@ -269,6 +279,28 @@ impl CubeFrames {
 impl srmr_cubes::Observer for CubeFrames {
     fn start(&mut self, robot: &srmr_cubes::Robot) {
         self.take(0, robot);
+        if let Some(trace) = &mut self.trace {
+            let cells: Vec<[i32; 3]> = robot.cells().iter().map(|c| [c.x, c.y, c.z]).collect();
+            trace.line(&serde_json::json!({ "cells": cells }));
+        }
+    }
+    fn turn(
+        &mut self,
+        t: usize,
+        module: usize,
+        action: srmr_cubes::Action,
+        from: srmr_cubes::Cell,
+        to: srmr_cubes::Cell,
+    ) {
+        if let Some(trace) = &mut self.trace {
+            trace.line(&srmr_cubes::TraceLine::from(srmr_cubes::TurnTaken {
+                t,
+                module,
+                action,
+                from,
+                to,
+            }));
+        }
     }
     fn step_end(&mut self, t: usize, robot: &srmr_cubes::Robot) {
         self.take(t + 1, robot);

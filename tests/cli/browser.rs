@@ -3,8 +3,9 @@
 //! a module is added by a click, 20 steps are played by clicks, and the
 //! positions the page shows equal `srmr play`'s with the same seed; then a
 //! short trial learns on that robot in the learning view, and its greedy
-//! policy runs and is inspected. A
-//! screenshot goes to `target/browser/view.png`; how long page actions take
+//! policy runs and is inspected; a 3D policy's robot is inspected and
+//! played in isometric view as `srmr play` runs it. Screenshots go to
+//! `target/browser/view.png` and `view-3d.png`; how long page actions take
 //! on 15 and 100 modules is printed. Needs `chromium` and `chromium-driver`
 //! (installed with apt-get if missing); `SRMR_SKIP_BROWSER=1` skips it.
 
@@ -248,6 +249,89 @@ impl Drop for Browser {
     }
 }
 
+/// A 3D policy's robot in isometric view: inspected by number (three
+/// layers of its 3×3×3 neighbourhood, 19 probabilities), 10 steps played
+/// by clicks, its positions `srmr play --trace`'s. Returns the screenshot.
+fn three_d(browser: &Browser) -> PathBuf {
+    let dir = tempfile::tempdir().unwrap();
+    let policy = dir.path().join("cubes.json");
+    let trace = dir.path().join("cubes.jsonl");
+    let srmr = |args: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_srmr"))
+            .args(args)
+            .current_dir(dir.path())
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    srmr(&[
+        "train",
+        "--dimensions",
+        "3",
+        "--modules",
+        "12",
+        "--episodes",
+        "300",
+        "--quiet",
+        "--out",
+        "cubes.json",
+    ]);
+    srmr(&[
+        "play",
+        "--policy",
+        "cubes.json",
+        "--seed",
+        "2",
+        "--steps",
+        "10",
+        "--trace",
+        "cubes.jsonl",
+    ]);
+    let (_view, url) = viewer(&[
+        "--policy",
+        policy.to_str().unwrap(),
+        "--seed",
+        "2",
+        "--steps",
+        "10",
+    ]);
+    browser.goto(&url);
+    browser.wait_for("typeof state !== 'undefined' && state && state.dimensions === 3 && document.querySelector('#world svg')");
+    assert_eq!(
+        browser.script("return document.getElementById('editing').hidden;"),
+        true
+    );
+    browser.script("document.getElementById('m-pick').value = 11;");
+    browser.click("#m-go");
+    browser.wait_for("document.querySelectorAll('#m-obs .layers figure').length === 3 && document.querySelectorAll('#m-choice .bar').length === 19");
+    for k in 1..=10 {
+        browser.click("#step");
+        browser.wait_for(&format!("state.t === {k}"));
+    }
+    let text = std::fs::read_to_string(&trace).unwrap();
+    let mut lines = text
+        .lines()
+        .map(|l| serde_json::from_str::<Value>(l).unwrap());
+    let mut cells: Vec<Value> = lines.next().unwrap()["cells"].as_array().unwrap().clone();
+    for turn in lines {
+        cells[turn["module"].as_u64().unwrap() as usize] = turn["to"].clone();
+    }
+    let want: Vec<String> = cells
+        .iter()
+        .enumerate()
+        .map(|(i, c)| format!("{i} {} {} {}", c[0], c[1], c[2]))
+        .collect();
+    let shown = browser.script("return document.getElementById('positions').textContent;");
+    assert_eq!(shown.as_str().unwrap(), want.join("\n"));
+    let picture = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("../browser/view-3d.png");
+    browser.screenshot(&picture);
+    picture
+}
+
 /// Where cell `(x, y)`'s centre is in the window, from the picture's grid.
 fn cell_point(browser: &Browser, x: i32, y: i32) -> (i64, i64) {
     let v = browser.script(
@@ -373,13 +457,15 @@ fn the_page_edits_plays_and_shows_what_srmr_play_does() {
         browser.wait_for(&format!("state.t === {k}"));
         big.push(browser.last_ms());
     }
+    let cubes = three_d(&browser);
     let (m15, m100) = (median(times.clone()), median(big.clone()));
     println!(
         "browser: a step action takes {m15:.1} ms median (max {:.1}) on 16 modules, {m100:.1} ms (max {:.1}) on 100; \
-         screenshot {}; {:.1} s in all",
+         screenshots {} and {}; {:.1} s in all",
         times.iter().cloned().fold(0.0, f64::max),
         big.iter().cloned().fold(0.0, f64::max),
         picture.display(),
+        cubes.display(),
         started.elapsed().as_secs_f64()
     );
     assert!(

@@ -192,7 +192,32 @@ fn a_3d_policy_plays_as_a_film_and_the_2d_commands_refuse_it() {
     assert_eq!(svg.matches("t = ").count(), 3);
     let o = srmr(d, &["play", "--policy", "c.json", "--show"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--svg and --gif only"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no --show"));
+    // The trace: every turn starts where its module is, a turn per module
+    // per step, and the same seed writes the same trace (with or without --svg).
+    let o = srmr(
+        d,
+        &[
+            "play", "--policy", "c.json", "--svg", "g.svg", "--frames", "50", "--trace", "t.jsonl",
+        ],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(d.join("t.jsonl")).unwrap();
+    let mut lines = text
+        .lines()
+        .map(|l| serde_json::from_str::<Value>(l).unwrap());
+    let mut cells = lines.next().unwrap()["cells"].as_array().unwrap().clone();
+    let mut turns = 0;
+    for turn in lines {
+        let k = turn["module"].as_u64().unwrap() as usize;
+        assert_eq!(turn["from"], cells[k]);
+        cells[k] = turn["to"].clone();
+        turns += 1;
+    }
+    assert_eq!(turns, 50 * cells.len());
+    let again = srmr(d, &["play", "--policy", "c.json", "--trace", "u.jsonl"]);
+    assert!(again.status.success());
+    assert_eq!(text, std::fs::read_to_string(d.join("u.jsonl")).unwrap());
 }
 
 #[test]

@@ -147,3 +147,90 @@ fn another_host_is_warned_about_and_bad_options_refused() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("at most 10000"));
 }
+
+#[test]
+fn a_3d_policy_is_viewed_as_play_runs_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let srmr = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_srmr"))
+            .args(args)
+            .current_dir(d)
+            .output()
+            .unwrap()
+    };
+    let trained = srmr(&[
+        "train",
+        "--dimensions",
+        "3",
+        "--modules",
+        "8",
+        "--mode",
+        "distributed",
+        "--episodes",
+        "100",
+        "--quiet",
+        "--out",
+        "cubes.json",
+    ]);
+    assert!(
+        trained.status.success(),
+        "{}",
+        String::from_utf8_lossy(&trained.stderr)
+    );
+    let played = srmr(&[
+        "play",
+        "--policy",
+        "cubes.json",
+        "--seed",
+        "3",
+        "--steps",
+        "20",
+        "--trace",
+        "t.jsonl",
+    ]);
+    assert!(
+        played.status.success(),
+        "{}",
+        String::from_utf8_lossy(&played.stderr)
+    );
+    let path = d.join("cubes.json");
+    let (viewer, _) = Viewer::start(&[
+        "--policy",
+        path.to_str().unwrap(),
+        "--seed",
+        "3",
+        "--steps",
+        "20",
+    ]);
+    let (status, state) = viewer.request("GET", "/api/state", b"");
+    assert_eq!(status, 200);
+    let state: serde_json::Value = serde_json::from_slice(&state).unwrap();
+    assert_eq!(state["dimensions"], 3);
+    assert_eq!(
+        viewer.request("POST", "/api/step", br#"{"steps": 20}"#).0,
+        200
+    );
+    let (_, trace) = viewer.request("GET", "/api/trace", b"");
+    let expected = std::fs::read_to_string(d.join("t.jsonl")).unwrap();
+    assert_eq!(expected.lines().count(), 1 + 20 * 8);
+    assert_eq!(String::from_utf8(trace).unwrap(), expected);
+    let (status, _) = viewer.request(
+        "POST",
+        "/api/edit",
+        br#"{"x": 0, "y": 0, "what": "module"}"#,
+    );
+    assert_eq!(status, 400);
+    drop(viewer);
+    let out = srmr(&[
+        "view",
+        "--port",
+        "0",
+        "--policy",
+        "cubes.json",
+        "--order",
+        "fixed",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("shuffled"));
+}

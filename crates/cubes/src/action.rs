@@ -182,6 +182,10 @@ impl ActionSet {
     pub fn iter(self) -> impl Iterator<Item = Action> {
         Action::all().filter(move |&a| self.contains(a))
     }
+
+    pub fn names(self) -> Vec<&'static str> {
+        self.iter().map(Action::name).collect()
+    }
 }
 
 impl FromIterator<Action> for ActionSet {

@@ -15,7 +15,17 @@ pub struct Turn<'a> {
     robot: &'a Robot,
 }
 
-impl Turn<'_> {
+impl<'a> Turn<'a> {
+    /// Module `module`'s turn at step `t`, `around` read from `robot`.
+    pub fn new(t: usize, module: usize, around: Around, robot: &'a Robot) -> Turn<'a> {
+        Turn {
+            t,
+            module,
+            around,
+            robot,
+        }
+    }
+
     /// The 18-bit observation (K4).
     #[inline]
     pub fn observation(&self) -> u32 {
@@ -23,7 +33,7 @@ impl Turn<'_> {
     }
 
     /// The whole robot, for controllers allowed to see more (oracles, tests).
-    pub fn robot(&self) -> &Robot {
+    pub fn robot(&self) -> &'a Robot {
         self.robot
     }
 }

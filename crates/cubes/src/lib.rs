@@ -10,7 +10,7 @@
 //! - [`Around`]: the 26 cells around a module as a bit word, from which the
 //!   move rules and the 18-bit observation are read.
 //! - [`Episode`], [`Controller`], [`Uniform`]: running `T` steps, with the
-//!   2D model's turn orders.
+//!   2D model's turn orders; [`Stepper`] the same episode a turn at a time.
 //!
 //! ```
 //! use srmr_cubes::{Episode, Robot, Uniform};
@@ -27,9 +27,11 @@ mod episode;
 mod neighbourhood;
 mod robot;
 mod shape;
+mod stepper;
 
 pub use action::{Action, ActionSet, Cell, EDGES, FACES, OFFSETS};
 pub use episode::{Controller, Episode, EpisodeResult, Observer, Turn, Uniform};
 pub use neighbourhood::{bit, prescreened, seen, Around, FACE_MASK};
 pub use robot::{block_cells, InvalidRobot, Robot, MAX_GRID_CELLS, MAX_MODULES};
 pub use shape::{CubeShape, MAX_LAYERS};
+pub use stepper::{Stepper, TraceLine, TurnTaken};

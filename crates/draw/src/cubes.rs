@@ -45,6 +45,30 @@ pub fn cube_strip_svg(
     Ok(svg)
 }
 
+/// One frame as SVG text, in a panel whose box also holds the cells of
+/// `within` (a viewer passes the run's start, so the floor stays put while
+/// the robot moves on it).
+pub fn cube_frame_svg(
+    frame: &CubeFrame,
+    within: &[CubeFrame],
+    obstacles: &[[i32; 3]],
+    style: &Style,
+) -> Result<String, DrawError> {
+    let planned: Vec<CubeFrame> = within.iter().chain([frame]).cloned().collect();
+    let view = View::plan(&planned, obstacles, style)?;
+    let (pw, ph) = view.panel();
+    let pad = view.pad;
+    let size = dimensions(pw + 2 * pad, ph + 2 * pad, SVG_SIDE_LIMIT, i64::MAX)?;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        root.fill(&style.background).map_err(DrawError::backend)?;
+        view.draw(&root, (pad, pad), frame, style)?;
+        root.present().map_err(DrawError::backend)?;
+    }
+    Ok(svg)
+}
+
 /// The same strip as a PNG file at `path` (written whole or not at all).
 pub fn cube_strip_png(
     frames: &[CubeFrame],
@@ -374,6 +398,29 @@ mod tests {
         assert_eq!(filled(&svg, c), 1);
         assert_eq!(filled(&svg, shade(c, 1.3)), 0);
         assert!(svg.contains("t = 0"));
+    }
+
+    #[test]
+    fn one_frame_keeps_the_box_of_the_frames_within() {
+        let style = Style::default();
+        let (start, now) = (block(0, 0), block(3, 6));
+        let alone = cube_frame_svg(&now, &[], &[], &style).unwrap();
+        let within = cube_frame_svg(&now, std::slice::from_ref(&start), &[], &style).unwrap();
+        // The same cubes, on a floor that reaches back to the start.
+        assert_eq!(alone.matches("<polygon").count(), 1 + 12);
+        assert_eq!(within.matches("<polygon").count(), 1 + 12);
+        assert!(within.contains("t = 3") && !within.contains("t = 0"));
+        let width = |svg: &str| -> u32 {
+            let w = svg.split("width=\"").nth(1).unwrap();
+            w[..w.find('"').unwrap()].parse().unwrap()
+        };
+        assert!(
+            width(&within) > width(&alone),
+            "{} vs {}",
+            width(&within),
+            width(&alone)
+        );
+        assert_eq!(within, cube_frame_svg(&now, &[start], &[], &style).unwrap());
     }
 
     #[test]

@@ -11,7 +11,7 @@
 //!   above the world; frames after the first store only the pixels that
 //!   changed, so long runs stay small.
 //! - [`cube_strip_svg`] / [`cube_strip_png`], [`cube_animation_gif`],
-//!   [`cube_frame_rgb`]: robots of sliding cubes (`docs/cubes.md`), each
+//!   [`cube_frame_rgb`], [`cube_frame_svg`]: robots of sliding cubes (`docs/cubes.md`), each
 //!   [`CubeFrame`] an isometric panel (East to the lower right, `+y` to the
 //!   upper right), cubes back to front with only their visible faces.
 //! - [`learning_curves_svg`] / [`learning_curves_png`]: a [`CurveFigure`]
@@ -83,7 +83,7 @@ mod text;
 
 pub use animation::{animation_gif, frame_rgb};
 pub use cube_animation::{cube_animation_gif, cube_frame_rgb};
-pub use cubes::{cube_strip_png, cube_strip_svg, CubeFrame};
+pub use cubes::{cube_frame_svg, cube_strip_png, cube_strip_svg, CubeFrame};
 pub use curves::{
     learning_curves_png, learning_curves_svg, CurveFigure, Series, CURVE_SIZE, DODGE_PX,
 };

@@ -7,6 +7,7 @@
 //! the start cells before every episode), IGAPS stages, Q-learning and
 //! Sarsa; test runs as the 2D ones.
 
+mod controller;
 mod file;
 mod masks;
 mod policy;
@@ -15,6 +16,7 @@ mod td;
 mod train;
 mod world;
 
+pub use controller::CubePolicyController;
 pub use file::{CubePolicyFile, CubePolicyRecord};
 pub use masks::cube_masks;
 pub use policy::{mirror_observation, CubePolicy, CubeSpace, Features, SUPPORT_BIT};
@@ -27,7 +29,6 @@ use crate::config::{LearnConfig, Learner, Mode};
 use rand::Rng;
 use srmr_cubes::{Action, Controller, Episode, Robot, Turn};
 use srmr_lattice::Task;
-use train::Actor;
 
 /// Why a config cannot run in 3D (yet).
 pub fn check_cubes(config: &LearnConfig) -> Result<(), String> {
@@ -108,15 +109,12 @@ fn run_sampled<R: Rng + ?Sized, O: srmr_cubes::Observer>(
     observer: &mut O,
 ) -> srmr_cubes::EpisodeResult {
     match policies {
-        Some(p) => {
-            let mut p = p.to_vec();
-            let mut actor = Actor {
-                policies: &mut p,
-                init: 0.0,
-                learning: false,
-            };
-            episode.run(robot, &mut actor, rng, observer)
-        }
+        Some(p) => episode.run(
+            robot,
+            &mut CubePolicyController::new(p.to_vec()),
+            rng,
+            observer,
+        ),
         None => episode.run(robot, &mut srmr_cubes::Uniform, rng, observer),
     }
 }

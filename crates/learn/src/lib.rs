@@ -63,8 +63,9 @@ pub use config::{
 pub use cube_films::{cube_films, CubeFilm, CubeFilmFrame};
 pub use cubes::{
     check_cubes, cube_masks, cube_rewards, cube_task, mirror_observation, run_cubes,
-    test_cube_runs, test_cubes, train_cubes, CubePolicy, CubePolicyFile, CubePolicyRecord, CubeRun,
-    CubeSpace, CubeTrained, CubeWorld, Features, EXTRUSION_MARGIN, SUPPORT_BIT,
+    test_cube_runs, test_cubes, train_cubes, CubePolicy, CubePolicyController, CubePolicyFile,
+    CubePolicyRecord, CubeRun, CubeSpace, CubeTrained, CubeWorld, Features, EXTRUSION_MARGIN,
+    SUPPORT_BIT,
 };
 pub use distill::{distill, distill_with, Distilled, DistilledRule};
 pub use evaluate::{

@@ -38,7 +38,8 @@ function show(s) {
     `t = ${s.t} / ${s.steps}, turn ${s.turn} of ${s.modules}, next module ${s.current ?? "–"}, ` +
     `reward ${reward}, seed ${s.seed}, ${s.order}, ${s.controller}`;
   $("status").dataset.t = s.t;
-  $("positions").textContent = s.cells.map((c, i) => `${i} ${c[0]} ${c[1]}`).join("\n");
+  $("positions").textContent = s.cells.map((c, i) => `${i} ${c.join(" ")}`).join("\n");
+  $("m-pick").max = s.modules - 1;
   showController(s.controller);
   $("play").disabled = s.over && !timer;
   if (s.over) stop();
@@ -66,6 +67,34 @@ function clearInspector() {
 // The 3x3 neighbourhood: bit k-1 for position k (1 N, 2 NE, 4 E, 8 SE, 16 S, 32 SW, 64 W, 128 NW).
 const LAYOUT = [[128, 1, 2], [64, 0, 4], [32, 16, 8]];
 
+// 3D: the 27 cells around a module in bit order (x fastest), drawn as the
+// layers z+1, z, z-1, each with +y at the top.
+const CLASS_3D = { self: "self", seen: "module", module: "unseen", solid: "solid", empty: "" };
+
+function layers3d(m) {
+  const box = document.createElement("div");
+  box.className = "layers";
+  for (const dz of [1, 0, -1]) {
+    const fig = document.createElement("figure");
+    const grid = document.createElement("div");
+    grid.className = "obs";
+    for (const dy of [1, 0, -1]) {
+      for (const dx of [-1, 0, 1]) {
+        const d = document.createElement("div");
+        const kind = m.around[(dz + 1) * 9 + (dy + 1) * 3 + (dx + 1)];
+        d.className = CLASS_3D[kind];
+        d.title = kind;
+        if (kind === "self") d.textContent = m.module;
+        grid.appendChild(d);
+      }
+    }
+    fig.appendChild(grid);
+    fig.insertAdjacentHTML("beforeend", `<figcaption>z${dz > 0 ? "+1" : dz < 0 ? "−1" : ""}</figcaption>`);
+    box.appendChild(fig);
+  }
+  return box;
+}
+
 async function inspect(where) {
   const query = where.index !== undefined ? `index=${where.index}` : `x=${where.x}&y=${where.y}`;
   const m = await api("GET", `/api/module?${query}`);
@@ -73,17 +102,21 @@ async function inspect(where) {
   $("m-index").textContent = m.module;
   $("m-hint").hidden = true;
   $("m-body").hidden = false;
-  $("m-cell").textContent = `(${m.cell[0]}, ${m.cell[1]})`;
+  $("m-cell").textContent = `(${m.cell.join(", ")})`;
   $("m-next").textContent = m.next ? ", next to move" : "";
   const obs = $("m-obs");
   obs.innerHTML = "";
-  for (const row of LAYOUT) {
-    for (const bit of row) {
-      const d = document.createElement("div");
-      if (bit === 0) { d.className = "self"; d.textContent = m.module; }
-      else if (m.observation & bit) d.className = "module";
-      else if (m.solid & bit) d.className = "solid";
-      obs.appendChild(d);
+  obs.className = m.around ? "" : "obs";
+  if (m.around) obs.appendChild(layers3d(m));
+  else {
+    for (const row of LAYOUT) {
+      for (const bit of row) {
+        const d = document.createElement("div");
+        if (bit === 0) { d.className = "self"; d.textContent = m.module; }
+        else if (m.observation & bit) d.className = "module";
+        else if (m.solid & bit) d.className = "solid";
+        obs.appendChild(d);
+      }
     }
   }
   $("m-exec").textContent = m.executable.join(" ") || "none";
@@ -96,7 +129,7 @@ async function inspect(where) {
     m.actions.forEach((a, k) => {
       const bar = document.createElement("div");
       bar.className = "bar";
-      bar.innerHTML = `<span>${a.padEnd(4)}</span><span class="fill" style="width:${(p[k] * 8).toFixed(2)}em"></span><span>${p[k].toFixed(3)}</span>`;
+      bar.innerHTML = `<span>${a.padEnd(5)}</span><span class="fill" style="width:${(p[k] * 8).toFixed(2)}em"></span><span>${p[k].toFixed(3)}</span>`;
       choice.appendChild(bar);
     });
   } else if (m.chooses.action) {
@@ -152,9 +185,11 @@ $("upload").onchange = () => act("load", async () => {
   show(await api("POST", "/api/controller", { kind, text, name: file.name }));
 });
 
+$("m-go").onclick = () => act("inspect", async () => inspect({ index: Number($("m-pick").value) }));
+
 $("world").onclick = (event) => {
   const svg = $("world").querySelector("svg");
-  if (!svg || !state || !state.grid.cell) return;
+  if (!svg || !state || !state.grid || !state.grid.cell) return;
   const box = svg.getBoundingClientRect();
   const g = state.grid;
   const x = g.x_min + Math.floor((event.clientX - box.left - g.left) / g.cell);
@@ -209,8 +244,25 @@ $("learn").onclick = () => act("learn", async () => {
   await pollTrain();
 });
 
+// A robot of cubes: drawn in isometric view, inspected by number, run by a
+// 3D policy or at random, with shuffled turns; not edited, not learned on.
+function cubesOnly(s) {
+  document.title = "srmr view (3D)";
+  $("world").title = "the robot in isometric view: give a module's number to inspect it";
+  $("world").style.cursor = "default";
+  $("editing").hidden = true;
+  $("editing").insertAdjacentHTML("afterend", `<span class="hint" title="${s.not_editable}">3D: edited in its shape file</span>`);
+  $("controller").querySelector("option[value=hand]").remove();
+  $("order").disabled = true;
+  $("shape").download = "robot.cubes";
+  for (const id of ["episodes", "learner", "mode", "learn", "follow"]) $(id).disabled = true;
+  $("no-learning").hidden = false;
+  $("no-learning").textContent = s.not_learning;
+}
+
 act("load", async () => {
   const s = await api("GET", "/api/state");
+  if (s.dimensions === 3) cubesOnly(s);
   $("seed").value = s.seed;
   $("order").value = s.order;
   $("steps").value = s.steps;

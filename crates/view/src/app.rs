@@ -2,22 +2,19 @@
 //! answers one request. A request that is refused changes nothing.
 
 use crate::learning::{Trial, MAX_EPISODES};
-use crate::Reply;
+use crate::request::{self, bad, body, endpoint, Endpoint, Query, ResetRequest};
+use crate::{Api, Reply};
 use serde::Deserialize;
 use serde_json::{json, Value};
 use srmr_control::{builtin, RuleSet, Uniform};
 use srmr_draw::{frame_svg, Frame, Scenery, Style};
-use srmr_lattice::limits::MAX_STEPS;
 use srmr_lattice::{
-    stream, Action, Cell, Episode, Robot, Shape, SimRng, Stepper, TraceLine, Turn, TurnOrder,
-    TurnTaken, World,
+    stream, Action, Cell, Episode, Robot, Shape, SimRng, Stepper, TraceLine, Turn, TurnTaken, World,
 };
 use srmr_learn::{
     policy_for, AnyController, LearnConfig, Learner, Mode, PolicyController, PolicyFile,
 };
 
-/// Most turns one request may take (a few milliseconds of work).
-pub const MAX_TURNS_A_REQUEST: usize = 1_000_000;
 /// Most modules of a robot the viewer shows (each is drawn on every answer).
 pub const MAX_MODULES: usize = 10_000;
 
@@ -99,41 +96,12 @@ pub struct App {
     trial: Option<Trial>,
 }
 
-fn bad(problem: impl Into<String>) -> Reply {
-    Reply::json(400, &json!({ "error": problem.into() }))
-}
-
 fn pair(c: Cell) -> [i32; 2] {
     [c.x, c.y]
 }
 
 fn pairs(cells: &[Cell]) -> Vec<[i32; 2]> {
     cells.iter().copied().map(pair).collect()
-}
-
-/// Reads a request body as `T`, refusing unknown keys.
-fn body<'a, T: Deserialize<'a>>(bytes: &'a [u8]) -> Result<T, Reply> {
-    let bytes = if bytes.iter().all(u8::is_ascii_whitespace) {
-        b"{}".as_slice()
-    } else {
-        bytes
-    };
-    serde_json::from_slice(bytes).map_err(|e| bad(format!("request body, line {}: {e}", e.line())))
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct StepRequest {
-    turns: Option<usize>,
-    steps: Option<usize>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct ResetRequest {
-    seed: Option<u64>,
-    order: Option<TurnOrder>,
-    steps: Option<usize>,
 }
 
 #[derive(Deserialize)]
@@ -205,36 +173,27 @@ impl App {
     /// Answers one API request: `method` and `path` (with its `?query`), and the body.
     pub fn handle(&mut self, method: &str, path: &str, body_bytes: &[u8]) -> Reply {
         let (route, query) = path.split_once('?').unwrap_or((path, ""));
-        let result = match (method, route) {
-            ("GET", "/api/state") => Ok(self.state()),
-            ("POST", "/api/step") => self.step(body_bytes),
-            ("POST", "/api/reset") => self.reset(body_bytes),
-            ("POST", "/api/edit") => self.edit(body_bytes),
-            ("GET", "/api/module") => self.module(query),
-            ("POST", "/api/controller") => self.controller(body_bytes),
-            ("GET", "/api/trace") => return self.trace(),
-            ("POST", "/api/train") => self.train(body_bytes),
-            ("GET", "/api/train") => Ok(self.trial.as_ref().map_or_else(
-                || json!({ "running": false, "done": 0, "episodes": 0, "curve": [], "snapshot": null }),
-                Trial::state,
-            )),
-            ("GET", "/api/shape") => {
+        let endpoint = match endpoint(method, route) {
+            Ok(e) => e,
+            Err(reply) => return reply,
+        };
+        let result = match endpoint {
+            Endpoint::State => Ok(self.state()),
+            Endpoint::Step => self.step(body_bytes),
+            Endpoint::Reset => self.reset(body_bytes),
+            Endpoint::Edit => self.edit(body_bytes),
+            Endpoint::Module => self.module(query),
+            Endpoint::Controller => self.controller(body_bytes),
+            Endpoint::Trace => return self.trace(),
+            Endpoint::TrainStart => self.train(body_bytes),
+            Endpoint::TrainState => Ok(self
+                .trial
+                .as_ref()
+                .map_or_else(crate::learning::no_trial, Trial::state)),
+            Endpoint::Shape => {
                 let text =
                     Shape::render_world(self.world.start.cells(), self.world.start.obstacles());
                 return Reply::text(200, "text/plain; charset=utf-8", text);
-            }
-            (_, "/api/state" | "/api/step" | "/api/reset" | "/api/edit" | "/api/module")
-            | (_, "/api/controller" | "/api/trace" | "/api/shape" | "/api/train") => {
-                return Reply::json(
-                    405,
-                    &json!({ "error": format!("{method} is not allowed on {route}") }),
-                )
-            }
-            _ => {
-                return Reply::json(
-                    404,
-                    &json!({ "error": format!("no such endpoint: {route}") }),
-                )
             }
         };
         match result {
@@ -265,6 +224,7 @@ impl App {
         };
         let reward = self.world.task.rewards(&run.start, robot.cells()).robot;
         json!({
+            "dimensions": 2,
             "t": run.stepper.t(),
             "steps": self.episode.steps,
             "turn": run.stepper.turns_taken(),
@@ -286,24 +246,7 @@ impl App {
     }
 
     fn step(&mut self, bytes: &[u8]) -> Result<Value, Reply> {
-        let req: StepRequest = body(bytes)?;
-        let modules = self.run.robot.len();
-        let turns = match (req.turns, req.steps) {
-            (Some(n), None) => n,
-            // Whole steps: to the end of this one, then n - 1 more.
-            (None, Some(0)) => 0,
-            (None, Some(n)) => {
-                let left = modules - self.run.stepper.turns_taken();
-                left.saturating_add((n - 1).saturating_mul(modules))
-            }
-            (None, None) => 1,
-            (Some(_), Some(_)) => return Err(bad("give turns or steps, not both")),
-        };
-        if turns > MAX_TURNS_A_REQUEST {
-            return Err(bad(format!(
-                "{turns} turns in one request; at most {MAX_TURNS_A_REQUEST}"
-            )));
-        }
+        let turns = request::turns(bytes, self.run.robot.len(), self.run.stepper.turns_taken())?;
         let run = &mut self.run;
         for _ in 0..turns {
             match run
@@ -318,20 +261,9 @@ impl App {
     }
 
     fn reset(&mut self, bytes: &[u8]) -> Result<Value, Reply> {
-        let req: ResetRequest = body(bytes)?;
-        let mut episode = self.episode;
-        if let Some(order) = req.order {
-            episode.order = order;
-        }
-        if let Some(steps) = req.steps {
-            if !(1..=MAX_STEPS).contains(&steps) {
-                return Err(bad(format!(
-                    "steps must be from 1 to {MAX_STEPS}, not {steps}"
-                )));
-            }
-            episode.steps = steps;
-        }
-        self.episode = episode;
+        let req = ResetRequest::read(bytes)?;
+        self.episode.order = req.order.unwrap_or(self.episode.order);
+        self.episode.steps = req.steps.unwrap_or(self.episode.steps);
         self.seed = req.seed.unwrap_or(self.seed);
         self.restart();
         Ok(self.state())
@@ -404,36 +336,17 @@ impl App {
     /// What module `index=K` (or the one at `x=X&y=Y`) observes, may do and would choose.
     fn module(&self, query: &str) -> Result<Value, Reply> {
         let robot = &self.run.robot;
-        let mut params = std::collections::BTreeMap::new();
-        for part in query.split('&').filter(|p| !p.is_empty()) {
-            let (k, v) = part.split_once('=').unwrap_or((part, ""));
-            params.insert(k, v);
-        }
-        let number = |key: &str| -> Result<Option<i64>, Reply> {
-            params
-                .get(key)
-                .map(|v| {
-                    v.parse::<i64>()
-                        .map_err(|_| bad(format!("{key}={v}: not a number")))
-                })
-                .transpose()
-        };
-        let module = match (number("index")?, number("x")?, number("y")?) {
+        let q = Query::parse(query);
+        let module = match (q.number("index")?, q.coordinate("x")?, q.coordinate("y")?) {
             (Some(k), None, None) => usize::try_from(k)
                 .ok()
                 .filter(|&k| k < robot.len())
                 .ok_or_else(|| bad(format!("no module {k} (the robot has {})", robot.len())))?,
-            (None, Some(x), Some(y)) => {
-                let cell = (i32::try_from(x), i32::try_from(y));
-                let (Ok(x), Ok(y)) = cell else {
-                    return Err(bad("x and y out of range"));
-                };
-                robot
-                    .cells()
-                    .iter()
-                    .position(|&c| c == Cell::new(x, y))
-                    .ok_or_else(|| bad(format!("no module at ({x}, {y})")))?
-            }
+            (None, Some(x), Some(y)) => robot
+                .cells()
+                .iter()
+                .position(|&c| c == Cell::new(x, y))
+                .ok_or_else(|| bad(format!("no module at ({x}, {y})")))?,
             _ => return Err(bad("give index=K, or x=X&y=Y")),
         };
         let obs = robot.observe(module);
@@ -556,5 +469,11 @@ fn check_fits(controller: &AnyController, modules: usize) -> Result<(), String> 
             "the policy holds {n} distributed policies, one per module, but the robot would have {modules} modules"
         )),
         _ => Ok(()),
+    }
+}
+
+impl Api for App {
+    fn handle(&mut self, method: &str, path: &str, body: &[u8]) -> Reply {
+        App::handle(self, method, path, body)
     }
 }

@@ -93,3 +93,8 @@ impl Trial {
         })
     }
 }
+
+/// What `GET /api/train` answers before any trial.
+pub(crate) fn no_trial() -> Value {
+    json!({ "running": false, "done": 0, "episodes": 0, "curve": [], "snapshot": null })
+}

@@ -8,7 +8,9 @@
 //! - the learning view: a trial on the current world in a thread of its
 //!   own (`srmr_learn::train_watched`), its curve and latest policies read
 //!   through the API while it runs.
-//! - [`serve`]: the HTTP server around an `App`, on loopback by default,
+//! - [`CubeApp`]: the same for a robot of sliding cubes (`docs/cubes.md`),
+//!   drawn in isometric view; its robot is not edited and it does not learn.
+//! - [`serve`]: the HTTP server around either ([`Api`]), on loopback by default,
 //!   with request bodies capped at [`MAX_BODY`] bytes.
 //!
 //! ```
@@ -25,11 +27,22 @@
 //! ```
 
 mod app;
+mod cubes;
 mod learning;
+mod request;
 mod server;
 
-pub use app::{App, Loaded, MAX_MODULES, MAX_TURNS_A_REQUEST};
+pub use app::{App, Loaded, MAX_MODULES};
+pub use cubes::{CubeApp, CubeControl, CubeLoaded};
+pub use request::MAX_TURNS_A_REQUEST;
 pub use server::{serve, Page, ServeError, MAX_BODY};
+
+/// A viewer as the server sees it: one answer to each request
+/// ([`App`] for 2D robots, [`CubeApp`] for sliding cubes).
+pub trait Api {
+    /// Answers `method` on `path` (with its `?query`) with `body`.
+    fn handle(&mut self, method: &str, path: &str, body: &[u8]) -> Reply;
+}
 
 /// An answer to one request.
 #[derive(Clone, Debug, PartialEq, Eq)]

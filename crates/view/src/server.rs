@@ -1,9 +1,9 @@
 //! The HTTP server: the page and its script from inside the binary, the
-//! API from an [`App`]. One request at a time, so the page's actions take
+//! API from an [`Api`] (2D or 3D). One request at a time, so the page's actions take
 //! effect in the order they were sent. Nothing on the server's disk is read
 //! because of a request.
 
-use crate::{App, Reply};
+use crate::{Api, Reply};
 use std::io::Read;
 use std::net::SocketAddr;
 use thiserror::Error;
@@ -41,7 +41,7 @@ pub enum ServeError {
 /// address bound (with port 0, the one the system chose) before the first
 /// request is read.
 pub fn serve(
-    app: &mut App,
+    app: &mut dyn Api,
     addr: SocketAddr,
     ready: impl FnOnce(SocketAddr),
 ) -> Result<(), ServeError> {
@@ -66,7 +66,7 @@ pub fn serve(
     Ok(())
 }
 
-fn answer(app: &mut App, request: &mut tiny_http::Request) -> Reply {
+fn answer(app: &mut dyn Api, request: &mut tiny_http::Request) -> Reply {
     let method = request.method().as_str().to_string();
     let url = request.url().to_string();
     if method == "GET" {

@@ -60,10 +60,14 @@ impl CubePolicyFile {
     /// Reads and checks a 3D policy file.
     pub fn read(path: &Path) -> Result<CubePolicyFile, InputError> {
         let text = InputError::read(path, srmr_lattice::limits::MAX_JSON_BYTES)?;
-        let file = path.display().to_string();
-        let parsed: CubePolicyFile = serde_json::from_str(&text)
-            .map_err(|e| InputError::new(&file, e.line(), format!("not a 3D policy file: {e}")))?;
-        parsed.check().map_err(|p| InputError::new(&file, 1, p))?;
+        CubePolicyFile::parse(&text, &path.display().to_string())
+    }
+
+    /// Parses and checks a 3D policy file's text (`file` names it in errors).
+    pub fn parse(text: &str, file: &str) -> Result<CubePolicyFile, InputError> {
+        let parsed: CubePolicyFile = serde_json::from_str(text)
+            .map_err(|e| InputError::new(file, e.line(), format!("not a 3D policy file: {e}")))?;
+        parsed.check().map_err(|p| InputError::new(file, 1, p))?;
         Ok(parsed)
     }
 
