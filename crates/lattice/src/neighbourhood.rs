@@ -184,6 +184,31 @@ pub(crate) static RING_LINKS_FACES: [bool; 256] = {
     t
 };
 
+/// `EULER[ring]`: how much a module added among the modules of `ring`
+/// changes the robot's Euler number `V - E + F` (modules, face-adjacent
+/// pairs, full 2×2 squares): `1 - faces + squares`. For 4-connected modules
+/// that number is components minus holes (bounded 8-connected regions of
+/// cells without a module), so a robot, always one component, has no hole
+/// exactly when it is 1.
+pub(crate) static EULER: [i8; 256] = {
+    let mut t = [0i8; 256];
+    let mut m: usize = 0;
+    while m < 256 {
+        // Bits: 0 N, 1 NE, 2 E, 3 SE, 4 S, 5 SW, 6 W, 7 NW.
+        let faces = (m & 0b0101_0101).count_ones() as i8;
+        let mut squares = 0;
+        let mut k = 0;
+        while k < 4 {
+            // The square of face 2k, corner 2k + 1 and face 2k + 2 (mod 8).
+            squares += ((m | m << 8) >> (2 * k) & 0b111 == 0b111) as i8;
+            k += 1;
+        }
+        t[m] = 1 - faces + squares;
+        m += 1;
+    }
+    t
+};
+
 pub(crate) static OBSERVE: [u8; 256] = {
     let mut t = [0u8; 256];
     let mut m = 0;

@@ -4,7 +4,7 @@
 use crate::action::{Action, ActionSet, Cell};
 use crate::grid::{Grid, EMPTY, MODULE, SEEN};
 use crate::limits::{MAX_GRID_CELLS, MAX_MODULES};
-use crate::neighbourhood::{moves_among, Neighbourhood, MOVES, RING_LINKS_FACES};
+use crate::neighbourhood::{moves_among, Neighbourhood, EULER, MOVES, RING_LINKS_FACES};
 use crate::observe::{ExtendedObservation, Observation, Support};
 use std::collections::{HashSet, VecDeque};
 use std::sync::Arc;
@@ -64,6 +64,9 @@ pub struct Robot {
     solid: bool,
     search: Search,
     outgrown: bool,
+    /// The Euler number of the modules (see [`EULER`]), kept up to date by
+    /// every move: 1 when the robot has no hole.
+    euler: i64,
 }
 
 /// Scratch space for the connectivity search that the local test cannot
@@ -100,6 +103,7 @@ impl Robot {
         let grid =
             Grid::covering(&cells, &obstacles).map_err(|e| InvalidRobot::TooLarge(e.cells))?;
         let grounded = cells.iter().filter(|&&c| grounded(c, &obstacles)).count();
+        let euler = euler_number(&cells);
         Ok(Robot {
             search: Search::default(),
             cells,
@@ -108,6 +112,7 @@ impl Robot {
             solid: !obstacles.is_empty(),
             obstacles: obstacles.into(),
             outgrown: false,
+            euler,
         })
     }
 
@@ -407,12 +412,26 @@ impl Robot {
         {
             return None;
         }
-        if !RING_LINKS_FACES[ring as usize] && !self.links_faces(i, ring) {
-            return None;
+        if !RING_LINKS_FACES[ring as usize] {
+            // The ring leaves face neighbours apart. Linked around the
+            // module, they would close a loop of modules through it with
+            // an empty ring cell inside: a hole. So without holes, no
+            // search is needed to know that the module holds the robot
+            // together.
+            let hole_free = self.euler == 1;
+            debug_assert!(
+                !hole_free || !self.links_faces(i, ring),
+                "a hole-free robot's ring settles connectivity"
+            );
+            if hole_free || !self.links_faces(i, ring) {
+                return None;
+            }
         }
         let t = p.offset(action.offset());
         self.grid.cells[i] = EMPTY;
         let ti = self.grid.index(t);
+        self.euler +=
+            i64::from(EULER[self.grid.ring(ti) as usize]) - i64::from(EULER[ring as usize]);
         self.grid.cells[ti] = MODULE;
         self.cells[module] = t;
         self.grounded = self.grounded + self.on_ground(SOLID, t, ti) - self.on_ground(SOLID, p, i);
@@ -438,6 +457,8 @@ impl Robot {
                 let t = self.cells[module];
                 let ti = self.grid.index(t);
                 self.grid.cells[ti] = EMPTY;
+                self.euler += i64::from(EULER[self.grid.ring(i) as usize])
+                    - i64::from(EULER[self.grid.ring(ti) as usize]);
                 self.grid.cells[i] = MODULE;
                 self.cells[module] = p;
                 self.grounded = self.grounded + self.on_ground(self.solid, p, i)
@@ -604,6 +625,21 @@ fn links_faces<R: Reach>(
     false
 }
 
+/// `V - E + F` of a set of distinct cells (see [`EULER`]): cells, pairs of
+/// face neighbours, and 2×2 squares of cells.
+fn euler_number(cells: &[Cell]) -> i64 {
+    let set: HashSet<Cell> = cells.iter().copied().collect();
+    let has = |c: Cell, dx: i32, dy: i32| set.contains(&Cell::new(c.x + dx, c.y + dy));
+    cells
+        .iter()
+        .map(|&c| {
+            let edges = has(c, 1, 0) as i64 + has(c, 0, 1) as i64;
+            let square = (has(c, 1, 0) && has(c, 0, 1) && has(c, 1, 1)) as i64;
+            1 - edges + square
+        })
+        .sum()
+}
+
 /// The cells of the start block of `n` modules (SPEC section 6), module `i` at index `i`.
 pub fn block_cells(n: usize) -> Vec<Cell> {
     if n == 0 {
@@ -695,6 +731,62 @@ mod tests {
         let mut small = Robot::new(line(3)).unwrap();
         assert!(small.try_move(2, Action::NW).is_some());
         assert!(!small.outgrown());
+    }
+
+    /// The Euler number follows every move, with and without holes; a
+    /// robot with a hole still makes the moves only a search allows.
+    #[test]
+    fn the_euler_number_follows_the_moves() {
+        use rand::RngExt;
+        let ring: Vec<Cell> = [
+            (0, 0),
+            (1, 0),
+            (2, 0),
+            (2, 1),
+            (2, 2),
+            (1, 2),
+            (0, 2),
+            (0, 1),
+        ]
+        .map(|(x, y)| Cell::new(x, y))
+        .to_vec();
+        let mut holes_seen = 0;
+        for (start, seed) in [(ring, 1), (block_cells(15), 2), (block_cells(30), 3)] {
+            let mut robot = Robot::new(start).unwrap();
+            let mut rng = crate::stream(seed, 0);
+            for _ in 0..20_000 {
+                let module = rng.random_range(0..robot.len());
+                let action = Action::ALL[rng.random_range(0..9)];
+                let allowed = robot.executable(module).contains(action);
+                assert_eq!(robot.try_move(module, action).is_some(), allowed);
+                assert_eq!(robot.euler, euler_number(robot.cells()));
+                holes_seen += (robot.euler < 1) as u32;
+            }
+            assert!(robot.is_valid());
+        }
+        assert!(holes_seen > 1_000, "{holes_seen} turns with a hole");
+        // The ring's top module, its face neighbours linked only around the hole.
+        let mut ring = Robot::new(
+            [
+                (0, 0),
+                (1, 0),
+                (2, 0),
+                (2, 1),
+                (2, 2),
+                (1, 2),
+                (0, 2),
+                (0, 1),
+                (3, 0),
+                (3, 1),
+            ]
+            .map(|(x, y)| Cell::new(x, y))
+            .to_vec(),
+        )
+        .unwrap();
+        assert_eq!(ring.euler, 0);
+        assert_eq!(ring.try_move(3, Action::E), None, "occupied");
+        assert!(ring.executable(4).contains(Action::E));
+        assert_eq!(ring.try_move(4, Action::E), Some(Cell::new(3, 2)));
     }
 
     #[test]

@@ -8,6 +8,7 @@
 //!   hand    N simulation episodes of the hand-designed gait
 //!   learn   N GAPS learning episodes alone (the default)
 //!   train   N episodes of `srmr train`'s centralized GAPS, then distributed
+//!   dist    N episodes of `srmr train`'s distributed GAPS alone
 //!   rows    over N learning episodes, the observations met per episode and
 //!           how many of them the episode before met too
 //!   softmax 10^6 policy rows computed when met, and side by side
@@ -64,8 +65,12 @@ fn main() {
             }
             println!("total reward {total}");
         }
-        "train" => {
-            for mode in [Mode::Centralized, Mode::Distributed] {
+        which @ ("train" | "dist") => {
+            let modes = match which {
+                "train" => &[Mode::Centralized, Mode::Distributed][..],
+                _ => &[Mode::Distributed],
+            };
+            for &mode in modes {
                 let t = Instant::now();
                 train(
                     &config(mode),
@@ -124,7 +129,7 @@ fn main() {
             println!("{:.1} ns per row computed side by side", ns(t));
         }
         other => {
-            eprintln!("unknown mode `{other}`: sim, hand, learn, train, rows or softmax");
+            eprintln!("unknown mode `{other}`: sim, hand, learn, train, dist, rows or softmax");
             std::process::exit(2);
         }
     }
