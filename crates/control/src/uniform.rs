@@ -1,6 +1,7 @@
 //! The random controller.
 
-use rand::{Rng, RngExt};
+use rand::Rng;
+use srmr_lattice::draws::below;
 use srmr_lattice::{Action, Controller, Turn};
 
 /// Picks one of the nine actions uniformly at random, whatever it observes.
@@ -10,6 +11,7 @@ pub struct Uniform;
 impl Controller for Uniform {
     #[inline]
     fn choose<R: Rng + ?Sized>(&mut self, _turn: &Turn<'_>, rng: &mut R) -> Action {
-        Action::ALL[rng.random_range(0..9usize)]
+        // `rng.random_range(0..9)`'s number, inlined.
+        Action::ALL[below(rng, 9) as usize]
     }
 }

@@ -4,7 +4,8 @@
 use crate::action::{Action, Cell};
 use crate::neighbourhood::Around;
 use crate::robot::Robot;
-use rand::{Rng, RngExt};
+use rand::Rng;
+use srmr_lattice::draws::{below, Shuffle};
 use srmr_lattice::TurnOrder;
 
 /// A module's turn: what it observes before it chooses.
@@ -60,7 +61,8 @@ pub struct Uniform;
 impl Controller for Uniform {
     #[inline]
     fn choose<R: Rng + ?Sized>(&mut self, _: &Turn<'_>, rng: &mut R) -> Action {
-        Action::from_index(rng.random_range(0..Action::COUNT)).expect("in range")
+        // `rng.random_range(0..19)`'s number, inlined.
+        Action::from_index(below(rng, Action::COUNT as u32) as usize).expect("in range")
     }
 }
 
@@ -112,10 +114,11 @@ impl Episode {
     {
         let start: Vec<i32> = robot.cells().iter().map(|c| c.x).collect();
         let mut order = vec![0; robot.len()];
+        let shuffle = Shuffle::new(order.len());
         let mut failed = 0;
         observer.start(robot);
         for t in 0..self.steps {
-            self.order.fill(&mut order, rng);
+            self.order.fill_with(&shuffle, &mut order, rng);
             for &module in &order {
                 let around = robot.around(module);
                 let turn = Turn {

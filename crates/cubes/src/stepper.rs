@@ -7,6 +7,7 @@ use crate::episode::{Controller, Episode, Turn};
 use crate::robot::Robot;
 use rand::Rng;
 use serde::Serialize;
+use srmr_lattice::draws::Shuffle;
 
 /// One turn as [`Stepper::turn`] took it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -50,6 +51,7 @@ impl From<TurnTaken> for TraceLine {
 pub struct Stepper {
     episode: Episode,
     order: Vec<usize>,
+    shuffle: Shuffle,
     /// Turns of step `t` taken.
     next: usize,
     t: usize,
@@ -60,12 +62,14 @@ impl Stepper {
     /// The episode's start on `robot`: draws step 0's turn order.
     pub fn new<R: Rng + ?Sized>(episode: Episode, robot: &Robot, rng: &mut R) -> Stepper {
         let mut order = vec![0; robot.len()];
+        let shuffle = Shuffle::new(order.len());
         if episode.steps > 0 {
-            episode.order.fill(&mut order, rng);
+            episode.order.fill_with(&shuffle, &mut order, rng);
         }
         Stepper {
             episode,
             order,
+            shuffle,
             next: 0,
             t: 0,
             failed: 0,
@@ -131,7 +135,9 @@ impl Stepper {
             self.next = 0;
             self.t += 1;
             if !self.is_over() {
-                self.episode.order.fill(&mut self.order, rng);
+                self.episode
+                    .order
+                    .fill_with(&self.shuffle, &mut self.order, rng);
             }
         }
         Some(taken)

@@ -6,6 +6,7 @@ use crate::config::{MaskKind, RewardTiming};
 use crate::cube_config::CubeConfig;
 use crate::session::SPREAD;
 use srmr_cubes::{Action, ActionSet, Cell, Robot};
+use srmr_lattice::draws::Shuffle;
 use srmr_lattice::{stream, SimRng, Task};
 use srmr_learn::{Mode, SupportKind};
 use std::sync::Arc;
@@ -33,6 +34,7 @@ pub struct CubeSession {
     robot: Robot,
     rng: SimRng,
     order: Vec<usize>,
+    shuffle: Shuffle,
     next: usize,
     t: usize,
     /// Each module's cell at the episode's start, and at the step's.
@@ -49,6 +51,7 @@ impl CubeSession {
             robot: config.start.clone(),
             rng: stream(seed, 0),
             order: vec![0; n],
+            shuffle: Shuffle::new(n),
             next: 0,
             t: 0,
             episode_start: Vec::with_capacity(n),
@@ -80,7 +83,9 @@ impl CubeSession {
         self.next = 0;
         self.step_start.clear();
         self.step_start.extend_from_slice(self.robot.cells());
-        self.config.order.fill(&mut self.order, &mut self.rng);
+        self.config
+            .order
+            .fill_with(&self.shuffle, &mut self.order, &mut self.rng);
     }
 
     pub fn config(&self) -> &CubeConfig {

@@ -3,6 +3,7 @@
 //! start (the parallel view).
 
 use crate::config::{EnvConfig, MaskKind, RewardTiming};
+use srmr_lattice::draws::Shuffle;
 use srmr_lattice::{stream, Action, ActionSet, Cell, Robot, SimRng, Turn};
 use srmr_learn::Mode;
 use std::sync::Arc;
@@ -49,6 +50,7 @@ pub struct Session {
     rng: SimRng,
     /// This step's turns, in order.
     order: Vec<usize>,
+    shuffle: Shuffle,
     /// How many of this step's turns were taken.
     next: usize,
     t: usize,
@@ -68,6 +70,7 @@ impl Session {
             robot: config.world.start.clone(),
             rng: stream(seed, 0),
             order: vec![0; n],
+            shuffle: Shuffle::new(n),
             next: 0,
             t: 0,
             episode_start: Vec::new(),
@@ -99,7 +102,9 @@ impl Session {
         self.next = 0;
         self.step_start.clear();
         self.step_start.extend_from_slice(self.robot.cells());
-        self.config.order.fill(&mut self.order, &mut self.rng);
+        self.config
+            .order
+            .fill_with(&self.shuffle, &mut self.order, &mut self.rng);
     }
 
     pub fn config(&self) -> &EnvConfig {

@@ -1,11 +1,11 @@
 //! Episodes: `T` time steps in which every module takes a turn (SPEC section 6).
 
 use crate::action::{Action, Cell};
+use crate::draws::{below, Shuffle};
 use crate::neighbourhood::Neighbourhood;
 use crate::observe::{ExtendedObservation, Observation, Support};
 use crate::robot::Robot;
-use rand::seq::SliceRandom;
-use rand::{Rng, RngExt};
+use rand::Rng;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
@@ -35,16 +35,26 @@ impl TurnOrder {
         }
     }
 
-    /// Fills `order` with the modules that take turns this step, in turn order.
+    /// Fills `order` with the modules that take turns this step, in turn
+    /// order. Loops over steps keep a [`Shuffle`] of the robot's size and
+    /// call [`TurnOrder::fill_with`].
     pub fn fill<R: Rng + ?Sized>(self, order: &mut [usize], rng: &mut R) {
-        let n = order.len();
+        self.fill_with(&Shuffle::new(order.len()), order, rng);
+    }
+
+    /// [`TurnOrder::fill`] with `shuffle` of `order`'s length: a shuffled
+    /// order is `rand`'s `order.shuffle(rng)`, a random one `rand`'s
+    /// `random_range(0..n)` per turn (`crate::draws`).
+    #[inline]
+    pub fn fill_with<R: Rng + ?Sized>(self, shuffle: &Shuffle, order: &mut [usize], rng: &mut R) {
+        let n = order.len() as u32;
         match self {
             TurnOrder::Fixed => order.iter_mut().enumerate().for_each(|(i, m)| *m = i),
             TurnOrder::Shuffled => {
                 order.iter_mut().enumerate().for_each(|(i, m)| *m = i);
-                order.shuffle(rng);
+                shuffle.shuffle(order, rng);
             }
-            TurnOrder::Random => order.iter_mut().for_each(|m| *m = rng.random_range(0..n)),
+            TurnOrder::Random => order.iter_mut().for_each(|m| *m = below(rng, n) as usize),
         }
     }
 }
@@ -217,9 +227,10 @@ impl Episode {
     {
         let start: Vec<i32> = robot.cells().iter().map(|c| c.x).collect();
         let mut order = vec![0; robot.len()];
+        let shuffle = Shuffle::new(order.len());
         observer.start(robot);
         for t in 0..self.steps {
-            self.order.fill(&mut order, rng);
+            self.order.fill_with(&shuffle, &mut order, rng);
             for &module in &order {
                 let (i, ring) = robot.ring_of(module);
                 let turn = Turn {
@@ -287,6 +298,7 @@ impl From<TurnTaken> for TraceLine {
 pub struct Stepper {
     episode: Episode,
     order: Vec<usize>,
+    shuffle: Shuffle,
     /// Turns of step `t` taken.
     next: usize,
     t: usize,
@@ -297,12 +309,14 @@ impl Stepper {
     /// The episode's start on `robot`: draws step 0's turn order.
     pub fn new<R: Rng + ?Sized>(episode: Episode, robot: &Robot, rng: &mut R) -> Stepper {
         let mut order = vec![0; robot.len()];
+        let shuffle = Shuffle::new(order.len());
         if episode.steps > 0 {
-            episode.order.fill(&mut order, rng);
+            episode.order.fill_with(&shuffle, &mut order, rng);
         }
         Stepper {
             episode,
             order,
+            shuffle,
             next: 0,
             t: 0,
             start_x: robot.cells().iter().map(|c| c.x).collect(),
@@ -374,7 +388,9 @@ impl Stepper {
             self.next = 0;
             self.t += 1;
             if !self.is_over() {
-                self.episode.order.fill(&mut self.order, rng);
+                self.episode
+                    .order
+                    .fill_with(&self.shuffle, &mut self.order, rng);
             }
         }
         Some(taken)
@@ -397,6 +413,7 @@ impl Stepper {
 mod stepper_tests {
     use super::*;
     use crate::stream;
+    use rand::RngExt;
 
     struct Random;
     impl Controller for Random {

@@ -40,6 +40,7 @@
 
 mod action;
 mod change;
+pub mod draws;
 mod episode;
 mod flag;
 mod grid;

@@ -251,6 +251,9 @@ impl Robot {
     /// The moves the simulator would execute for this module now (never NOP).
     pub fn executable(&self, module: usize) -> ActionSet {
         self.executable_given(module, |i, ring| {
+            if self.euler == 1 {
+                return true;
+            }
             let mut reach = InSet {
                 cells: &self.grid.cells,
                 reached: HashSet::new(),
@@ -268,7 +271,7 @@ impl Robot {
         let i = self.grid.index(p);
         let ring = self.grid.ring(i);
         let geometric = self.geometric(self.solid, p, i, ring);
-        if geometric.is_empty() || !RING_LINKS_FACES[ring as usize] && !self.links_faces(i, ring) {
+        if geometric.is_empty() || !RING_LINKS_FACES[ring as usize] && self.is_cut(i, ring) {
             return ActionSet::EMPTY;
         }
         geometric
@@ -412,20 +415,8 @@ impl Robot {
         {
             return None;
         }
-        if !RING_LINKS_FACES[ring as usize] {
-            // The ring leaves face neighbours apart. Linked around the
-            // module, they would close a loop of modules through it with
-            // an empty ring cell inside: a hole. So without holes, no
-            // search is needed to know that the module holds the robot
-            // together.
-            let hole_free = self.euler == 1;
-            debug_assert!(
-                !hole_free || !self.links_faces(i, ring),
-                "a hole-free robot's ring settles connectivity"
-            );
-            if hole_free || !self.links_faces(i, ring) {
-                return None;
-            }
+        if !RING_LINKS_FACES[ring as usize] && self.is_cut(i, ring) {
+            return None;
         }
         let t = p.offset(action.offset());
         self.grid.cells[i] = EMPTY;
@@ -467,6 +458,20 @@ impl Robot {
                 false
             }
         }
+    }
+
+    /// Whether the module at grid index `i`, whose `ring` leaves face
+    /// neighbours apart, holds the robot together. Linked around the
+    /// module, they would close a loop of modules through it with an empty
+    /// ring cell inside: a hole. So a robot without holes needs no search.
+    #[inline]
+    fn is_cut(&mut self, i: usize, ring: u8) -> bool {
+        let hole_free = self.euler == 1;
+        debug_assert!(
+            !hole_free || !self.links_faces(i, ring),
+            "a hole-free robot's ring settles connectivity"
+        );
+        hole_free || !self.links_faces(i, ring)
     }
 
     /// [`links_faces`] with the marks in the grid, cleared afterwards. Out
