@@ -14,9 +14,11 @@ pub(crate) const EMPTY: u8 = 0;
 pub(crate) const MODULE: u8 = 1;
 /// Ground (`y < 0`) or an obstacle: blocks moves, is no substrate.
 pub(crate) const GROUND: u8 = 2;
-/// Marks a module that a connectivity search has reached; cleared when the
-/// search ends.
+/// Marks a module that connectivity search `s` (of at most four run side
+/// by side) has reached: bit `SEEN << s`; cleared when the search ends.
 pub(crate) const SEEN: u8 = 4;
+/// Every search's mark.
+pub(crate) const SEEN_ANY: u8 = SEEN * 0b1111;
 
 /// Rows of ground stored below `y = 0`.
 const GROUND_ROWS: i32 = 3;

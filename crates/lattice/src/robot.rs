@@ -2,7 +2,7 @@
 //! sections 1 and 3).
 
 use crate::action::{Action, ActionSet, Cell};
-use crate::grid::{Grid, EMPTY, MODULE, SEEN};
+use crate::grid::{Grid, EMPTY, MODULE, SEEN, SEEN_ANY};
 use crate::limits::{MAX_GRID_CELLS, MAX_MODULES};
 use crate::neighbourhood::{moves_among, Neighbourhood, EULER, MOVES, RING_LINKS_FACES};
 use crate::observe::{ExtendedObservation, Observation, Support};
@@ -69,11 +69,12 @@ pub struct Robot {
     euler: i64,
 }
 
-/// Scratch space for the connectivity search that the local test cannot
-/// settle: the modules reached, in the order they are visited.
+/// Scratch space for the connectivity searches that the local test cannot
+/// settle: per face neighbour, the modules its search reached, in the
+/// order they were visited.
 #[derive(Clone, Debug, Default)]
 struct Search {
-    queue: Vec<usize>,
+    queues: [Vec<usize>; 4],
 }
 
 impl Robot {
@@ -474,22 +475,83 @@ impl Robot {
         hole_free || !self.links_faces(i, ring)
     }
 
-    /// [`links_faces`] with the marks in the grid, cleared afterwards. Out
-    /// of line: the ring settles all but a few moves in a thousand.
+    /// Whether the face neighbours of the module at grid index `i` stay
+    /// linked without it ([`links_faces`]'s answer), by one breadth-first
+    /// search from each, taking turns a module at a time, with the marks in
+    /// the grid. Searches that meet join; the answer is yes once all have
+    /// joined, and no as soon as the searches of one group have run out of
+    /// modules: that group's side is cut off. So a cut costs a few times
+    /// its smaller side, where one search from one neighbour might have had
+    /// to exhaust the larger. Out of line: rare in robots without holes.
     #[inline(never)]
     fn links_faces(&mut self, i: usize, ring: u8) -> bool {
-        let queue = &mut self.search.queue;
-        let linked = links_faces(
-            self.grid.width as usize,
-            i,
-            ring,
-            &mut InGrid(&mut self.grid.cells),
-            queue,
-        );
-        self.grid.cells[i] = MODULE;
-        for &k in queue.iter() {
-            self.grid.cells[k] = MODULE;
+        let w = self.grid.width as usize;
+        let cells = &mut self.grid.cells;
+        let queues = &mut self.search.queues;
+        let mut faces = [0usize; 4];
+        let mut k = 0;
+        for (b, j) in [(1u8, i + w), (4, i + 1), (16, i - w), (64, i - 1)] {
+            if ring & b != 0 {
+                faces[k] = j;
+                k += 1;
+            }
         }
+        if k <= 1 {
+            return true;
+        }
+        // The mover is not part of the rest.
+        cells[i] = EMPTY;
+        let mut group = [0, 1, 2, 3];
+        let mut head = [0usize; 4];
+        for s in 0..k {
+            cells[faces[s]] |= SEEN << s;
+            queues[s].clear();
+            queues[s].push(faces[s]);
+        }
+        let mut groups = k;
+        let linked = 'search: loop {
+            for s in 0..k {
+                let Some(&j) = queues[s].get(head[s]) else {
+                    continue;
+                };
+                head[s] += 1;
+                for n in [j + w, j + 1, j - w, j - 1] {
+                    let v = cells[n];
+                    if v & MODULE == 0 {
+                        continue;
+                    }
+                    let seen = v & SEEN_ANY;
+                    if seen == 0 {
+                        cells[n] = v | SEEN << s;
+                        queues[s].push(n);
+                        continue;
+                    }
+                    for r in 0..k {
+                        if seen & SEEN << r != 0 && group[r] != group[s] {
+                            let (from, to) = (group[r], group[s]);
+                            group
+                                .iter_mut()
+                                .filter(|g| **g == from)
+                                .for_each(|g| *g = to);
+                            groups -= 1;
+                            if groups == 1 {
+                                break 'search true;
+                            }
+                        }
+                    }
+                }
+                let done = |r: usize| head[r] == queues[r].len();
+                if done(s) && (0..k).all(|r| group[r] != group[s] || done(r)) {
+                    break 'search false;
+                }
+            }
+        };
+        for queue in &queues[..k] {
+            for &c in queue {
+                cells[c] &= !SEEN_ANY;
+            }
+        }
+        cells[i] = MODULE;
         linked
     }
 
@@ -552,21 +614,6 @@ impl Robot {
 trait Reach {
     /// Whether grid index `k` holds a module not reached before; marks it.
     fn reach(&mut self, k: usize) -> bool;
-}
-
-/// Marks in the grid itself (the [`SEEN`] bit), cleared after the search
-/// from its queue: no memory beyond the cells reached.
-struct InGrid<'a>(&'a mut [u8]);
-
-impl Reach for InGrid<'_> {
-    #[inline]
-    fn reach(&mut self, k: usize) -> bool {
-        let new = self.0[k] == MODULE;
-        if new {
-            self.0[k] = MODULE | SEEN;
-        }
-        new
-    }
 }
 
 /// Marks in a set, for queries that may not change the robot.
@@ -756,7 +803,12 @@ mod tests {
         .map(|(x, y)| Cell::new(x, y))
         .to_vec();
         let mut holes_seen = 0;
-        for (start, seed) in [(ring, 1), (block_cells(15), 2), (block_cells(30), 3)] {
+        for (start, seed) in [
+            (ring, 1),
+            (block_cells(15), 2),
+            (block_cells(30), 3),
+            (block_cells(100), 4),
+        ] {
             let mut robot = Robot::new(start).unwrap();
             let mut rng = crate::stream(seed, 0);
             for _ in 0..20_000 {
