@@ -15,6 +15,8 @@
 //!   leave or join, obstacles and tasks that change during a trial
 //!   (`docs/adapt.md`).
 //! - [`limits`]: the sizes srmr accepts, checked before anything is built.
+//! - [`draws`]: the random draws of a turn (an action, a turn order) as
+//!   `rand` makes them, the same numbers, inlined and cheaper.
 //!
 //! Every random choice takes an explicit `rng`; [`SimRng`] is the portable
 //! generator the project uses.
