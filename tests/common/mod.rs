@@ -96,6 +96,10 @@ unsafe impl GlobalAlloc for Counting {
 /// (other tests running at the same time count too, so this is an upper
 /// bound).
 pub fn peak_during<T>(f: impl FnOnce() -> T) -> (T, usize) {
+    // The counter is the process's: two measurements at once would count
+    // each other's allocations, so they take turns.
+    static MEASURING: Mutex<()> = Mutex::new(());
+    let _turn = MEASURING.lock().unwrap_or_else(|p| p.into_inner());
     let before = CURRENT.load(SeqCst);
     PEAK.store(before, SeqCst);
     let out = f();

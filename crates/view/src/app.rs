@@ -2,7 +2,7 @@
 //! answers one request. A request that is refused changes nothing.
 
 use crate::learning::{Trial, MAX_EPISODES};
-use crate::request::{self, bad, body, endpoint, Endpoint, Query, ResetRequest};
+use crate::request::{self, bad, body, Endpoint, Query, ResetRequest};
 use crate::{Api, Reply};
 use serde::Deserialize;
 use serde_json::{json, Value};
@@ -172,12 +172,11 @@ impl App {
 
     /// Answers one API request: `method` and `path` (with its `?query`), and the body.
     pub fn handle(&mut self, method: &str, path: &str, body_bytes: &[u8]) -> Reply {
-        let (route, query) = path.split_once('?').unwrap_or((path, ""));
-        let endpoint = match endpoint(method, route) {
-            Ok(e) => e,
+        let (endpoint, query) = match request::route(method, path) {
+            Ok(routed) => routed,
             Err(reply) => return reply,
         };
-        let result = match endpoint {
+        request::answer(match endpoint {
             Endpoint::State => Ok(self.state()),
             Endpoint::Step => self.step(body_bytes),
             Endpoint::Reset => self.reset(body_bytes),
@@ -195,11 +194,7 @@ impl App {
                     Shape::render_world(self.world.start.cells(), self.world.start.obstacles());
                 return Reply::text(200, "text/plain; charset=utf-8", text);
             }
-        };
-        match result {
-            Ok(value) => Reply::json(200, &value),
-            Err(reply) => reply,
-        }
+        })
     }
 
     /// What the page draws: the robot now, its world and the run's progress.

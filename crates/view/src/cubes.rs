@@ -4,7 +4,7 @@
 //! shuffled, as in every 3D run; the robot is edited in its shape file, not
 //! here, and the learning view learns 2D robots only.
 
-use crate::request::{self, bad, body, endpoint, Endpoint, Query, ResetRequest};
+use crate::request::{self, bad, body, Endpoint, Query, ResetRequest};
 use crate::{Api, Reply, MAX_MODULES};
 use serde::Deserialize;
 use serde_json::{json, Value};
@@ -171,12 +171,11 @@ impl CubeApp {
 
     /// Answers one API request, as [`crate::App::handle`] does.
     pub fn handle(&mut self, method: &str, path: &str, body_bytes: &[u8]) -> Reply {
-        let (route, query) = path.split_once('?').unwrap_or((path, ""));
-        let endpoint = match endpoint(method, route) {
-            Ok(e) => e,
+        let (endpoint, query) = match request::route(method, path) {
+            Ok(routed) => routed,
             Err(reply) => return reply,
         };
-        let result = match endpoint {
+        request::answer(match endpoint {
             Endpoint::State => Ok(self.state()),
             Endpoint::Step => self.step(body_bytes),
             Endpoint::Reset => self.reset(body_bytes),
@@ -190,11 +189,7 @@ impl CubeApp {
                 let text = CubeShape::render(self.start.cells(), self.start.obstacles());
                 return Reply::text(200, "text/plain; charset=utf-8", text);
             }
-        };
-        match result {
-            Ok(value) => Reply::json(200, &value),
-            Err(reply) => reply,
-        }
+        })
     }
 
     /// The robot's reward so far, as `srmr play` reports it at the end.

@@ -27,9 +27,22 @@ pub(crate) enum Endpoint {
     TrainState,
 }
 
-/// The endpoint of `method` on `route`: 404 for no such path, 405 for a
-/// path answered under another method.
-pub(crate) fn endpoint(method: &str, route: &str) -> Result<Endpoint, Reply> {
+/// The endpoint of `method` on `path`, and the path's query: 404 for no
+/// such path, 405 for a path answered under another method.
+pub(crate) fn route<'a>(method: &str, path: &'a str) -> Result<(Endpoint, &'a str), Reply> {
+    let (route, query) = path.split_once('?').unwrap_or((path, ""));
+    Ok((endpoint(method, route)?, query))
+}
+
+/// The answer to a request handled as `result`.
+pub(crate) fn answer(result: Result<serde_json::Value, Reply>) -> Reply {
+    match result {
+        Ok(value) => Reply::json(200, &value),
+        Err(reply) => reply,
+    }
+}
+
+fn endpoint(method: &str, route: &str) -> Result<Endpoint, Reply> {
     use Endpoint::*;
     Ok(match (method, route) {
         ("GET", "/api/state") => State,
