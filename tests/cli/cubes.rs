@@ -88,6 +88,23 @@ fn srmr(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// A 3D policy of 4 cubes after 50 episodes, as `d/c.json`.
+fn small_policy(d: &std::path::Path) {
+    let args = [
+        "train",
+        "--dimensions",
+        "3",
+        "--modules",
+        "4",
+        "--episodes",
+        "50",
+        "--quiet",
+        "--out",
+        "c.json",
+    ];
+    assert!(srmr(d, &args).status.success());
+}
+
 #[test]
 fn train_and_eval_in_three_dimensions() {
     let dir = tempfile::tempdir().unwrap();
@@ -152,22 +169,7 @@ fn train_and_eval_in_three_dimensions() {
 fn a_3d_policy_plays_as_a_film_and_the_2d_commands_refuse_it() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let o = srmr(
-        d,
-        &[
-            "train",
-            "--dimensions",
-            "3",
-            "--modules",
-            "4",
-            "--episodes",
-            "50",
-            "--quiet",
-            "--out",
-            "c.json",
-        ],
-    );
-    assert!(o.status.success());
+    small_policy(d);
     for args in [
         &["rules", "c.json"][..],
         &["export", "c.json", "--c", "out"],
@@ -224,22 +226,7 @@ fn a_3d_policy_plays_as_a_film_and_the_2d_commands_refuse_it() {
 fn a_3d_run_is_animated_and_bad_outputs_write_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let o = srmr(
-        d,
-        &[
-            "train",
-            "--dimensions",
-            "3",
-            "--modules",
-            "4",
-            "--episodes",
-            "50",
-            "--quiet",
-            "--out",
-            "c.json",
-        ],
-    );
-    assert!(o.status.success());
+    small_policy(d);
     let play = |extra: &[&str]| {
         let mut args = vec!["play", "--policy", "c.json", "--steps", "12"];
         args.extend_from_slice(extra);

@@ -36,15 +36,9 @@ impl TurnOrder {
     }
 
     /// Fills `order` with the modules that take turns this step, in turn
-    /// order. Loops over steps keep a [`Shuffle`] of the robot's size and
-    /// call [`TurnOrder::fill_with`].
-    pub fn fill<R: Rng + ?Sized>(self, order: &mut [usize], rng: &mut R) {
-        self.fill_with(&Shuffle::new(order.len()), order, rng);
-    }
-
-    /// [`TurnOrder::fill`] with `shuffle` of `order`'s length: a shuffled
-    /// order is `rand`'s `order.shuffle(rng)`, a random one `rand`'s
-    /// `random_range(0..n)` per turn (`crate::draws`).
+    /// order, `shuffle` being of `order`'s length (kept across steps): a
+    /// shuffled order is `rand`'s `order.shuffle(rng)`, a random one
+    /// `rand`'s `random_range(0..n)` per turn (`crate::draws`).
     #[inline]
     pub fn fill_with<R: Rng + ?Sized>(self, shuffle: &Shuffle, order: &mut [usize], rng: &mut R) {
         let n = order.len() as u32;

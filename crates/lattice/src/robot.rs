@@ -785,12 +785,9 @@ mod tests {
         assert!(!small.outgrown());
     }
 
-    /// The Euler number follows every move, with and without holes; a
-    /// robot with a hole still makes the moves only a search allows.
-    #[test]
-    fn the_euler_number_follows_the_moves() {
-        use rand::RngExt;
-        let ring: Vec<Cell> = [
+    /// The eight cells around (1, 1), which is left empty: a hole.
+    fn hole_ring() -> Vec<Cell> {
+        [
             (0, 0),
             (1, 0),
             (2, 0),
@@ -801,7 +798,15 @@ mod tests {
             (0, 1),
         ]
         .map(|(x, y)| Cell::new(x, y))
-        .to_vec();
+        .to_vec()
+    }
+
+    /// The Euler number follows every move, with and without holes; a
+    /// robot with a hole still makes the moves only a search allows.
+    #[test]
+    fn the_euler_number_follows_the_moves() {
+        use rand::RngExt;
+        let ring = hole_ring();
         let mut holes_seen = 0;
         for (start, seed) in [
             (ring, 1),
@@ -823,23 +828,9 @@ mod tests {
         }
         assert!(holes_seen > 1_000, "{holes_seen} turns with a hole");
         // The ring's top module, its face neighbours linked only around the hole.
-        let mut ring = Robot::new(
-            [
-                (0, 0),
-                (1, 0),
-                (2, 0),
-                (2, 1),
-                (2, 2),
-                (1, 2),
-                (0, 2),
-                (0, 1),
-                (3, 0),
-                (3, 1),
-            ]
-            .map(|(x, y)| Cell::new(x, y))
-            .to_vec(),
-        )
-        .unwrap();
+        let mut ring = hole_ring();
+        ring.extend([Cell::new(3, 0), Cell::new(3, 1)]);
+        let mut ring = Robot::new(ring).unwrap();
         assert_eq!(ring.euler, 0);
         assert_eq!(ring.try_move(3, Action::E), None, "occupied");
         assert!(ring.executable(4).contains(Action::E));
@@ -850,18 +841,7 @@ mod tests {
     fn cut_modules_of_a_ring_and_a_row() {
         let row = Robot::new(line(4)).unwrap();
         assert_eq!(row.cut_modules(), [false, true, true, false]);
-        let ring: Vec<Cell> = [
-            (0, 0),
-            (1, 0),
-            (2, 0),
-            (2, 1),
-            (2, 2),
-            (1, 2),
-            (0, 2),
-            (0, 1),
-        ]
-        .map(|(x, y)| Cell::new(x, y))
-        .to_vec();
+        let ring = hole_ring();
         assert!(Robot::new(ring).unwrap().cut_modules().iter().all(|c| !c));
     }
 }

@@ -5,7 +5,10 @@ use serde_json::Value;
 use srmr_control::Uniform;
 use srmr_lattice::{stream, Cell, Episode, Robot, TurnOrder, World};
 use srmr_learn::AnyController;
-use srmr_view::{App, Loaded, Reply};
+use srmr_view::{App, Loaded};
+
+mod common;
+use common::{ok, refused};
 
 fn app(modules: usize, controller: &str) -> App {
     let world = World::flat(Robot::block(modules).unwrap());
@@ -16,39 +19,6 @@ fn app(modules: usize, controller: &str) -> App {
         Loaded::builtin(controller).unwrap(),
     )
     .unwrap()
-}
-
-fn json(reply: &Reply) -> Value {
-    assert_eq!(reply.content_type, "application/json");
-    serde_json::from_slice(&reply.body).unwrap()
-}
-
-fn ok(app: &mut App, method: &str, path: &str, body: &str) -> Value {
-    let reply = app.handle(method, path, body.as_bytes());
-    assert_eq!(
-        reply.status,
-        200,
-        "{method} {path} {body}: {}",
-        String::from_utf8_lossy(&reply.body)
-    );
-    json(&reply)
-}
-
-/// The request is refused with `status` and an error naming `says`, and
-/// nothing the page sees changed.
-fn refused(app: &mut App, method: &str, path: &str, body: &str, status: u16, says: &str) {
-    let before = ok(app, "GET", "/api/state", "");
-    let trace = app.handle("GET", "/api/trace", b"").body;
-    let reply = app.handle(method, path, body.as_bytes());
-    assert_eq!(reply.status, status, "{method} {path} {body}");
-    let error = json(&reply)["error"].as_str().unwrap().to_string();
-    assert!(error.contains(says), "{method} {path} {body}: {error}");
-    assert_eq!(
-        ok(app, "GET", "/api/state", ""),
-        before,
-        "{method} {path} {body} changed the state"
-    );
-    assert_eq!(app.handle("GET", "/api/trace", b"").body, trace);
 }
 
 fn cells(state: &Value) -> Vec<Cell> {

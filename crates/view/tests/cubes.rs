@@ -6,7 +6,10 @@ use serde_json::Value;
 use srmr_cubes::{Episode, Robot, Uniform};
 use srmr_lattice::{stream, Task, TurnOrder};
 use srmr_learn::{run_cubes, train_cubes, CubePolicyFile, LearnConfig, Mode};
-use srmr_view::{CubeApp, CubeLoaded, Reply};
+use srmr_view::{CubeApp, CubeLoaded};
+
+mod common;
+use common::{json, ok};
 
 fn policy_file(mode: Mode) -> CubePolicyFile {
     let config = LearnConfig {
@@ -26,30 +29,9 @@ fn app(loaded: CubeLoaded, seed: u64) -> CubeApp {
     CubeApp::new(Robot::block(8).unwrap(), Task::default(), 50, seed, loaded).unwrap()
 }
 
-fn ok(app: &mut CubeApp, method: &str, path: &str, body: &str) -> Value {
-    let reply = app.handle(method, path, body.as_bytes());
-    assert_eq!(
-        reply.status,
-        200,
-        "{method} {path} {body}: {}",
-        String::from_utf8_lossy(&reply.body)
-    );
-    json(&reply)
-}
-
-fn json(reply: &Reply) -> Value {
-    serde_json::from_slice(&reply.body).unwrap()
-}
-
+/// Refused as a bad request (400), nothing changed.
 fn refused(app: &mut CubeApp, method: &str, path: &str, body: &str, says: &str) {
-    let before = ok(app, "GET", "/api/state", "");
-    let trace = app.handle("GET", "/api/trace", b"").body;
-    let reply = app.handle(method, path, body.as_bytes());
-    assert_eq!(reply.status, 400, "{method} {path} {body}");
-    let error = json(&reply)["error"].as_str().unwrap().to_string();
-    assert!(error.contains(says), "{method} {path} {body}: {error}");
-    assert_eq!(ok(app, "GET", "/api/state", ""), before, "{path} {body}");
-    assert_eq!(app.handle("GET", "/api/trace", b"").body, trace);
+    common::refused(app, method, path, body, 400, says);
 }
 
 fn cells(state: &Value) -> Vec<[i32; 3]> {
