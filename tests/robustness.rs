@@ -1,7 +1,8 @@
 //! Bad input is refused with `file:line: what` and status 2, never a panic,
 //! an abort, a hang or a clobbered file; large robots load, play and
 //! inspect. One test per crash the fuzzing of issue 10 found, run in process
-//! under an allocator that keeps the process under 1 GiB.
+//! under an allocator that keeps the process under 1 GiB, one test at a
+//! time (`common::alone`) so that each measures its own memory.
 
 mod common;
 
@@ -49,6 +50,7 @@ fn refused(args: &[&str], what: &str) {
 
 #[test]
 fn huge_robots_from_flags_are_refused_or_fit() {
+    let _alone = common::alone();
     // The grid was about 2n × n: 32,711 modules overflowed it.
     let (ran, peak) = peak_during(|| srmr(&["play", "--modules", "32711", "--steps", "2"]));
     assert_eq!(ran.status, 0, "{}", ran.err);
@@ -66,6 +68,7 @@ fn huge_robots_from_flags_are_refused_or_fit() {
 
 #[test]
 fn absurd_counts_are_refused_before_allocating() {
+    let _alone = common::alone();
     let dir = tempfile::tempdir().unwrap();
     let out = path(&dir.path().join("p.json"));
     let config = dir.path().join("big.toml");
@@ -103,6 +106,7 @@ fn absurd_counts_are_refused_before_allocating() {
 
 #[test]
 fn policy_files_are_checked_and_named() {
+    let _alone = common::alone();
     let dir = tempfile::tempdir().unwrap();
     let file = policy(dir.path(), "p.json", &[]);
     let text = std::fs::read_to_string(&file).unwrap();
@@ -157,6 +161,7 @@ fn policy_files_are_checked_and_named() {
 
 #[test]
 fn rules_refuses_a_distributed_policy_with_too_few_policies() {
+    let _alone = common::alone();
     let dir = tempfile::tempdir().unwrap();
     let file = policy(dir.path(), "d.json", &["--mode", "distributed"]);
     let mut v: serde_json::Value =
@@ -197,6 +202,7 @@ fn results() -> (tempfile::TempDir, std::path::PathBuf) {
 
 #[test]
 fn trial_files_that_are_not_their_trial_are_skipped_and_named() {
+    let _alone = common::alone();
     let (dir, catalogue) = results();
     let out = dir.path().join("out");
     let trials: Vec<_> = std::fs::read_dir(out.join("trials"))
@@ -260,6 +266,7 @@ fn trial_files_that_are_not_their_trial_are_skipped_and_named() {
 
 #[test]
 fn a_failing_run_replaces_no_output() {
+    let _alone = common::alone();
     let dir = tempfile::tempdir().unwrap();
     let (out, curve, trace, svg) = (
         dir.path().join("out.json"),
@@ -350,6 +357,7 @@ fn tower(dir: &Path, n: usize) -> String {
 
 #[test]
 fn robots_of_100000_modules_load_play_and_inspect() {
+    let _alone = common::alone();
     let dir = tempfile::tempdir().unwrap();
     // A 4,000-module tower took 24 s to inspect (a whole-grid vector per module).
     let started = std::time::Instant::now();
@@ -377,6 +385,7 @@ fn robots_of_100000_modules_load_play_and_inspect() {
 
 #[test]
 fn oversized_files_are_refused_before_they_are_read() {
+    let _alone = common::alone();
     let dir = tempfile::tempdir().unwrap();
     let big = dir.path().join("big.toml");
     let f = std::fs::File::create(&big).unwrap();

@@ -92,6 +92,14 @@ unsafe impl GlobalAlloc for Counting {
     }
 }
 
+/// Held by each test of a binary whose tests measure the process's memory:
+/// they then run one at a time, so that a measurement counts its own
+/// test's allocations only.
+pub fn alone() -> std::sync::MutexGuard<'static, ()> {
+    static ALONE: Mutex<()> = Mutex::new(());
+    ALONE.lock().unwrap_or_else(|p| p.into_inner())
+}
+
 /// The most the process held while `f` ran, above what it held before
 /// (other tests running at the same time count too, so this is an upper
 /// bound).
