@@ -47,16 +47,21 @@ def learn(batches, seed):
         p = np.exp(z - z.max(axis=1, keepdims=True))
         p /= p.sum(axis=1, keepdims=True)
         cum = np.cumsum(p, axis=1)[:, :8]
-        counts = np.zeros((ROBOTS, 256 * 9))
         reward = np.zeros(ROBOTS)
-        rows = np.arange(ROBOTS)
-        for _ in range(MODULES * STEPS):
+        # Each turn's uniform numbers, drawn for the batch at once (the
+        # same stream as a draw a turn), and its pairs (o, a) as entries
+        # of the robots' count tables, counted at the batch's end.
+        turns = MODULES * STEPS
+        uniform = rng.random((turns, ROBOTS))
+        pairs = np.empty((turns, ROBOTS), dtype=np.int64)
+        offsets = np.arange(ROBOTS) * (256 * 9)
+        for t in range(turns):
             o = obs @ weights
-            a = (rng.random(ROBOTS)[:, None] >= cum[o]).sum(axis=1)
-            np.add.at(counts, (rows, o * 9 + a), 1)
+            a = (uniform[t][:, None] >= cum[o]).sum(axis=1)
+            pairs[t] = offsets + o * 9 + a
             obs, r, _, _, _ = env.step(a)
             reward += r[::MODULES]  # centralized: every module gets the robot's
-        c = counts.reshape(ROBOTS, 256, 9)
+        c = np.bincount(pairs.ravel(), minlength=ROBOTS * 256 * 9).reshape(ROBOTS, 256, 9)
         n = c.sum(axis=2, keepdims=True)
         theta += alpha * np.einsum("e,eoa->oa", reward, c - p[None] * n)
         curve.append(reward.mean())

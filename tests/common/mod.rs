@@ -10,6 +10,19 @@ use std::sync::atomic::{AtomicUsize, Ordering::SeqCst};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
+/// Temporary directories in memory (`/dev/shm`) where the machine has one
+/// that takes them: thousands of fuzzing cases each make and remove a
+/// directory tree, which costs a disk file system as much as the case.
+pub fn scratch_in_memory() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let shm = Path::new("/dev/shm");
+        if tempfile::Builder::new().tempdir_in(shm).is_ok() {
+            let _ = tempfile::env::override_temp_dir(shm);
+        }
+    });
+}
+
 /// The most the test process may hold: the issue's "no input makes srmr
 /// allocate more than 1 GiB before it refuses it".
 pub const CAP: usize = 1 << 30;

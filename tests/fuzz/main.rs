@@ -32,6 +32,7 @@ use srmr_lab::{plan, report, store, Experiment, Scale};
 static ALLOC: Counting = Counting;
 
 fn config() -> Config {
+    common::scratch_in_memory();
     let env = |name: &str, default: u64| {
         std::env::var(name)
             .ok()

@@ -13,7 +13,7 @@ use crate::placement::dimensions;
 use crate::strip::{BITMAP_AREA_LIMIT, BITMAP_SIDE_LIMIT, SVG_SIDE_LIMIT};
 use crate::{font, output, DrawError, Style};
 use plotters::element::{PathElement, Polygon, Text};
-use plotters::prelude::{BitMapBackend, DrawingBackend, IntoDrawingArea, SVGBackend};
+use plotters::prelude::{DrawingBackend, IntoDrawingArea, SVGBackend};
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{Color, RGBColor};
 use std::path::Path;
@@ -83,11 +83,7 @@ pub fn cube_strip_png(
         BITMAP_SIDE_LIMIT,
         BITMAP_AREA_LIMIT,
     )?;
-    output::via_temp(path, "png", |temp| {
-        let root = BitMapBackend::new(temp, strip.size).into_drawing_area();
-        strip.draw(&root, frames, style)?;
-        root.present().map_err(DrawError::backend)
-    })
+    output::png(path, strip.size, |root| strip.draw(root, frames, style))
 }
 
 struct CubeStrip {

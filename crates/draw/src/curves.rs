@@ -21,7 +21,7 @@ use crate::placement::dimensions;
 use crate::strip::BITMAP_AREA_LIMIT;
 use crate::{font, output, DrawError, Style};
 use plotters::element::{Circle, PathElement, Polygon, Rectangle, Text};
-use plotters::prelude::{BitMapBackend, DrawingBackend, IntoDrawingArea, SVGBackend};
+use plotters::prelude::{DrawingBackend, IntoDrawingArea, SVGBackend};
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{Color, FontTransform, RGBColor};
 use std::path::Path;
@@ -100,11 +100,7 @@ pub fn learning_curves_png(fig: &CurveFigure, style: &Style, path: &Path) -> Res
         i64::MAX,
         BITMAP_AREA_LIMIT,
     )?;
-    output::via_temp(path, "png", |temp| {
-        let root = BitMapBackend::new(temp, plan.size).into_drawing_area();
-        plan.draw(&root, fig, style)?;
-        root.present().map_err(DrawError::backend)
-    })
+    output::png(path, plan.size, |root| plan.draw(root, fig, style))
 }
 
 /// An axis: its data range, where it lands in pixels, and its ticks.

@@ -12,7 +12,7 @@ use crate::strip::BITMAP_AREA_LIMIT;
 use crate::{font, output, DrawError, Style};
 use plotters::coord::Shift;
 use plotters::element::{Circle, PathElement, Polygon, Rectangle, Text};
-use plotters::prelude::{BitMapBackend, DrawingArea, DrawingBackend, IntoDrawingArea, SVGBackend};
+use plotters::prelude::{DrawingArea, DrawingBackend, IntoDrawingArea, SVGBackend};
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{Color, RGBColor};
 use srmr_lattice::{geometric_moves, Action};
@@ -77,11 +77,7 @@ pub fn rules_svg(rules: &[RulePicture], style: &Style) -> Result<String, DrawErr
 /// whole or not at all) with the bundled DejaVu Sans.
 pub fn rules_png(rules: &[RulePicture], style: &Style, path: &Path) -> Result<(), DrawError> {
     let sheet = Sheet::plan(rules, style, BITMAP_SIDE_LIMIT, BITMAP_AREA_LIMIT)?;
-    output::via_temp(path, "png", |temp| {
-        let root = BitMapBackend::new(temp, sheet.size).into_drawing_area();
-        sheet.draw(&root, rules, style)?;
-        root.present().map_err(DrawError::backend)
-    })
+    output::png(path, sheet.size, |root| sheet.draw(root, rules, style))
 }
 
 type Area<DB> = DrawingArea<DB, Shift>;

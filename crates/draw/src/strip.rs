@@ -7,7 +7,7 @@ use crate::placement::{cell_size, dimensions, span, Placement};
 use crate::scenery::Visible;
 use crate::{font, output, DrawError, Frame, Style};
 use plotters::element::Text;
-use plotters::prelude::{BitMapBackend, DrawingBackend, IntoDrawingArea, SVGBackend};
+use plotters::prelude::{DrawingBackend, IntoDrawingArea, SVGBackend};
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use srmr_lattice::Cell;
 use std::path::Path;
@@ -34,11 +34,7 @@ pub fn film_strip_svg(frames: &[Frame], style: &Style) -> Result<String, DrawErr
 /// the same picture as [`film_strip_svg`] with DejaVu Sans for the text.
 pub fn film_strip_png(frames: &[Frame], style: &Style, path: &Path) -> Result<(), DrawError> {
     let strip = Strip::plan(frames, style, BITMAP_SIDE_LIMIT, BITMAP_AREA_LIMIT)?;
-    output::via_temp(path, "png", |temp| {
-        let root = BitMapBackend::new(temp, strip.size).into_drawing_area();
-        strip.draw(&root, frames, style)?;
-        root.present().map_err(DrawError::backend)
-    })
+    output::png(path, strip.size, |root| strip.draw(root, frames, style))
 }
 
 /// Where the lattice lies in a [`frame_svg`] picture: cell `(x, y)` covers
@@ -370,7 +366,7 @@ mod tests {
         let (w, h) = strip.size;
         let mut rgb = vec![0; w as usize * h as usize * 3];
         {
-            let backend = BitMapBackend::<plotters::backend::RGBPixel>::with_buffer_and_format(
+            let backend = plotters::prelude::BitMapBackend::<plotters::backend::RGBPixel>::with_buffer_and_format(
                 &mut rgb, strip.size,
             )
             .unwrap();

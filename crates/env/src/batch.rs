@@ -16,6 +16,12 @@ use std::sync::Arc;
 /// Robots per rayon task: enough work to outweigh handing it out.
 const CHUNK: usize = 16;
 
+/// Fewer module-turns than this in a call run on the calling thread: handing
+/// them to the pool, and its threads waiting between calls, costs more
+/// than they take (a turn-mode call on 64 robots is 64 turns, a few
+/// microseconds).
+const PARALLEL_TURNS: usize = 2_048;
+
 /// What a call writes, row `e * M + i` for module `i` of robot `e` (or row
 /// `e` in turn mode), each slice the caller's: `obs` `k` bytes a row,
 /// `mask` one byte per action (9, or 19 in 3D). [`Outputs::split`] cuts it
@@ -158,11 +164,20 @@ impl<S: Model> Batch<S> {
         &self.sessions
     }
 
-    /// Runs `work(e, session e, item e)` for every robot, on the pool's
-    /// threads or on this one.
-    fn each<T: Send>(&mut self, items: Vec<T>, work: impl Fn(usize, &mut S, T) + Sync) {
+    /// Runs `work(e, session e, item e)` for every robot, `turns` module
+    /// turns each, on the pool's threads or, for a small call, on this one.
+    fn each<T: Send>(
+        &mut self,
+        items: Vec<T>,
+        turns: usize,
+        work: impl Fn(usize, &mut S, T) + Sync,
+    ) {
         let sessions = &mut self.sessions;
-        match &self.pool {
+        let pool = self
+            .pool
+            .as_ref()
+            .filter(|_| sessions.len() * turns >= PARALLEL_TURNS);
+        match pool {
             None => sessions
                 .iter_mut()
                 .zip(items)
@@ -188,7 +203,7 @@ impl<S: Model> Batch<S> {
             .chunks_mut(m * k)
             .zip(mask.chunks_mut(m * S::ACTIONS))
             .collect();
-        self.each(items, |e, s, (obs, mask)| {
+        self.each(items, m, |e, s, (obs, mask)| {
             s.reset(seed.map(|seed| seed.wrapping_add(e as u64)));
             write_all(s, obs, mask, k);
         });
@@ -201,7 +216,7 @@ impl<S: Model> Batch<S> {
             .into_iter()
             .zip(actions.chunks(m))
             .collect();
-        self.each(items, |_, s, (r, actions)| {
+        self.each(items, m, |_, s, (r, actions)| {
             s.step(actions, r.failed);
             for (v, &paid) in r.reward.iter_mut().zip(s.rewards()) {
                 *v = paid as f32;
@@ -225,7 +240,7 @@ impl<S: Model> Batch<S> {
             .zip(actions)
             .zip(agent.iter_mut())
             .collect();
-        self.each(items, |_, s, ((r, &action), agent)| {
+        self.each(items, 1, |_, s, ((r, &action), agent)| {
             // Rewards are paid at a step's end; the rows are zeroed on the
             // turn after, and left alone between.
             let after_payment = s.at_step_start();

@@ -1,6 +1,6 @@
 //! What learning costs against simulating, 15 modules, 50-step episodes; a
 //! harness for profilers (`perf record`, `valgrind --tool=callgrind`). The
-//! ratio of the two is measured by `cargo bench --bench throughput`.
+//! ratio of the two is measured by `cargo bench -p srmr-bench --bench throughput`.
 //!
 //! ```text
 //! cargo run --release -p srmr-learn --example episode_cost -- MODE [N]

@@ -47,11 +47,16 @@ struct Thresholds([f64; 8]);
 impl Thresholds {
     /// The first action whose cumulative probability exceeds `u` is the
     /// number of thresholds at or below `u`, counted without branches
-    /// (which the processor could not predict).
+    /// (which the processor could not predict). The thresholds never
+    /// decrease, so those at or below `u` come first: their count is where
+    /// the first 0 of the comparisons is, one instruction, where a
+    /// population count (not in the x86-64 baseline) would be five.
     #[inline]
     fn sample<R: Rng + ?Sized>(&self, rng: &mut R) -> Action {
         let u: f64 = rng.random();
-        let below: usize = self.0.iter().map(|&t| (u >= t) as usize).sum();
+        let at_or_below = self.at_or_below(u);
+        let below = (!at_or_below | 0x100).trailing_zeros();
+        debug_assert_eq!(below, at_or_below.count_ones(), "thresholds in order");
         // A match the compiler makes a copy of `below`, where indexing
         // `Action::ALL` would load from memory on the turn's critical path.
         match below {
@@ -64,6 +69,35 @@ impl Thresholds {
             6 => Action::SW,
             7 => Action::W,
             _ => Action::NW,
+        }
+    }
+
+    /// Bit `k` set when threshold `k` is at or below `u`.
+    #[inline(always)]
+    fn at_or_below(&self, u: f64) -> u32 {
+        #[cfg(target_arch = "x86_64")]
+        {
+            // SSE2 is in the x86-64 baseline: two thresholds a comparison,
+            // and their sign bits gathered, where the compiler would
+            // compare one at a time.
+            use std::arch::x86_64::{_mm_cmple_pd, _mm_loadu_pd, _mm_movemask_pd, _mm_set1_pd};
+            // SAFETY: SSE2 is always there on x86-64, and each load reads
+            // two of the eight thresholds.
+            unsafe {
+                let u = _mm_set1_pd(u);
+                let t = self.0.as_ptr();
+                let pair =
+                    |k: usize| _mm_movemask_pd(_mm_cmple_pd(_mm_loadu_pd(t.add(k)), u)) as u32;
+                pair(0) | pair(2) << 2 | pair(4) << 4 | pair(6) << 6
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            let mut bits = 0;
+            for (k, &t) in self.0.iter().enumerate() {
+                bits |= ((u >= t) as u32) << k;
+            }
+            bits
         }
     }
 }

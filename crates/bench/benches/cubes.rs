@@ -1,5 +1,5 @@
 //! Throughput of the cube model: the random controller on the start blocks
-//! of 8, 27 and 64 modules, 50-step episodes (`cargo bench -p srmr-cubes`).
+//! of 8, 27 and 64 modules, 50-step episodes (`cargo bench -p srmr-bench --bench cubes`).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use srmr_cubes::{Episode, Robot, Uniform};

@@ -1,6 +1,7 @@
 //! Simulation throughput in module-steps per second (one module-step is one
 //! module's turn: observe, choose, try the move), and the cost of a GAPS
-//! learning episode against a simulation episode of the same size.
+//! learning episode against the simulation of its policies and against the
+//! random controller's episode of the same size.
 //! 15 modules, 50-step episodes; and the simulation of 1,000- and
 //! 10,000-module blocks, 10-step episodes (the cost per module-step should
 //! stay flat as robots grow); and the 15-module block among obstacles (rough
@@ -9,7 +10,7 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use srmr_control::{builtin, RuleSet, Uniform};
 use srmr_lattice::{block_cells, stream, Controller, Episode, Robot, SimRng, Terrain};
-use srmr_learn::{initial_policy, Gaps, LearnConfig};
+use srmr_learn::{initial_policy, Gaps, LearnConfig, PolicyController};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
@@ -105,10 +106,37 @@ fn learning_episode(gaps: &mut Gaps, start: &Robot, episode: &Episode, rng: &mut
     gaps.learn(&mut robot, episode, 0.0, 1.0, rng).robot
 }
 
-/// One episode each: the random controller (what a simulation episode
-/// costs) against a GAPS learning episode of a policy early in learning,
-/// centralized and distributed (one policy per module, start cells
-/// permuted).
+/// A simulation episode of `policies` sampled as they stand (no learning):
+/// what a learning episode costs but for the learning.
+#[inline(never)]
+fn policy_episode(
+    start: &Robot,
+    episode: &Episode,
+    policies: &mut PolicyController,
+    seed: u64,
+) -> f64 {
+    let mut robot = start.clone();
+    episode
+        .run(&mut robot, policies, &mut stream(seed, 0), &mut ())
+        .reward()
+}
+
+/// A learner early in learning: centralized (`distributed` false) or one
+/// policy per module, and the same policies as a plain controller.
+fn early_learner(distributed: bool, rng: &mut SimRng) -> (Gaps, PolicyController) {
+    let config = LearnConfig::default().resolve().unwrap();
+    let n = if distributed { MODULES } else { 1 };
+    let policies: Vec<_> = (0..n).map(|_| initial_policy(&config, rng)).collect();
+    (
+        Gaps::distributed(policies.clone()),
+        PolicyController::new(policies, false),
+    )
+}
+
+/// One episode each: the random controller, and the policies of a learner
+/// early in learning simulated as they stand (what a simulation episode
+/// costs) against a GAPS learning episode of them, centralized and
+/// distributed (one policy per module, start cells permuted).
 fn learning(c: &mut Criterion) {
     let start = Robot::block(MODULES).unwrap();
     let episode = Episode::default();
@@ -121,52 +149,68 @@ fn learning(c: &mut Criterion) {
             simulation_episode(&start, &episode, seed)
         })
     });
-    let config = LearnConfig::default().resolve().unwrap();
     let mut rng = stream(1, 0);
-    let mut gaps = Gaps::centralized(initial_policy(&config, &mut rng));
-    group.bench_function(BenchmarkId::new("gaps-learning", MODULES), |b| {
-        b.iter(|| learning_episode(&mut gaps, &start, &episode, &mut rng))
-    });
-    let policies = (0..MODULES)
-        .map(|_| initial_policy(&config, &mut rng))
-        .collect();
-    let mut distributed = Gaps::distributed(policies);
-    group.bench_function(
-        BenchmarkId::new("gaps-distributed-learning", MODULES),
-        |b| b.iter(|| learning_episode(&mut distributed, &start, &episode, &mut rng)),
-    );
+    for (name, distributed) in [("gaps", false), ("gaps-distributed", true)] {
+        let (mut gaps, mut policies) = early_learner(distributed, &mut rng);
+        group.bench_function(
+            BenchmarkId::new(format!("{name}-simulation"), MODULES),
+            |b| {
+                b.iter(|| {
+                    seed += 1;
+                    policy_episode(&start, &episode, &mut policies, seed)
+                })
+            },
+        );
+        group.bench_function(BenchmarkId::new(format!("{name}-learning"), MODULES), |b| {
+            b.iter(|| learning_episode(&mut gaps, &start, &episode, &mut rng))
+        });
+    }
     group.finish();
     alternating(&start, &episode);
 }
 
-/// Criterion times the two episodes one benchmark after the other, so a
-/// host whose speed drifts moves their ratio. This times them alternately,
-/// episode by episode, so that drift slows both alike, and prints the
-/// ratio: the median of five blocks of 2,000 pairs, and their range.
+/// Criterion times the episodes one benchmark after the other, so a host
+/// whose speed drifts moves their ratios. This times them alternately,
+/// episode by episode, so that drift slows all alike, and prints the
+/// ratios of a learning episode to the simulation of its policies and to
+/// the random controller's: the median of five blocks of 2,000 rounds,
+/// and their range.
 fn alternating(start: &Robot, episode: &Episode) {
-    let config = LearnConfig::default().resolve().unwrap();
     let mut rng = stream(1, 0);
-    let mut gaps = Gaps::centralized(initial_policy(&config, &mut rng));
-    let mut ratios: Vec<f64> = (0..5u64)
-        .map(|block| {
-            let (mut sim, mut learn) = (Duration::ZERO, Duration::ZERO);
-            for seed in block * 2_000..(block + 1) * 2_000 {
-                let t = Instant::now();
-                black_box(simulation_episode(start, episode, seed));
-                sim += t.elapsed();
-                let t = Instant::now();
-                black_box(learning_episode(&mut gaps, start, episode, &mut rng));
-                learn += t.elapsed();
-            }
-            learn.as_secs_f64() / sim.as_secs_f64()
-        })
-        .collect();
-    ratios.sort_by(f64::total_cmp);
-    println!(
-        "episode/gaps-learning over episode/simulation-random, alternating \
-         episode by episode: {:.2}x (median of 5 blocks; {:.2}-{:.2})",
-        ratios[2], ratios[0], ratios[4]
-    );
+    for (name, distributed) in [("gaps", false), ("gaps-distributed", true)] {
+        let (mut gaps, mut policies) = early_learner(distributed, &mut rng);
+        let (mut over_policy, mut over_random): (Vec<f64>, Vec<f64>) = (0..5u64)
+            .map(|block| {
+                let mut time = [Duration::ZERO; 3];
+                for seed in block * 2_000..(block + 1) * 2_000 {
+                    let t = Instant::now();
+                    black_box(simulation_episode(start, episode, seed));
+                    time[0] += t.elapsed();
+                    let t = Instant::now();
+                    black_box(policy_episode(start, episode, &mut policies, seed));
+                    time[1] += t.elapsed();
+                    let t = Instant::now();
+                    black_box(learning_episode(&mut gaps, start, episode, &mut rng));
+                    time[2] += t.elapsed();
+                }
+                let [random, policy, learn] = time.map(|t| t.as_secs_f64());
+                (learn / policy, learn / random)
+            })
+            .unzip();
+        over_policy.sort_by(f64::total_cmp);
+        over_random.sort_by(f64::total_cmp);
+        println!(
+            "episode/{name}-learning, alternating episode by episode (median of 5 blocks; range): \
+             {:.2}x episode/{name}-simulation ({:.2}-{:.2}), \
+             {:.2}x episode/simulation-random ({:.2}-{:.2})",
+            over_policy[2],
+            over_policy[0],
+            over_policy[4],
+            over_random[2],
+            over_random[0],
+            over_random[4]
+        );
+    }
 }
 
 /// The worlds with obstacles of the `obstacles` group: rough ground of
