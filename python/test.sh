@@ -21,11 +21,11 @@ if ! "$venv/bin/python" -c "import numpy, gymnasium, pettingzoo, pytest, PIL" 2>
     pip "numpy>=1.24" "gymnasium>=1.0" "pettingzoo>=1.27" "pytest>=7" "pillow>=9" &
     installing=$!
 fi
-# Release: the examples learn, and the benchmark measures.
+# The `pytest` profile (crates/py/Cargo.toml): optimised, quick to compile.
 wheels="$root/target/python/wheels"
 rm -rf "$wheels"
 (cd "$root" && CARGO_TARGET_DIR="$root/target/python" \
-    "$venv/bin/maturin" build --release --quiet --compatibility linux --out "$wheels")
+    "$venv/bin/maturin" build --profile pytest --quiet --compatibility linux --out "$wheels")
 if [ -n "$installing" ]; then
     wait "$installing"
 fi
