@@ -92,13 +92,18 @@ impl Thresholds {
             }
         }
         #[cfg(not(target_arch = "x86_64"))]
-        {
-            let mut bits = 0;
-            for (k, &t) in self.0.iter().enumerate() {
-                bits |= ((u >= t) as u32) << k;
-            }
-            bits
+        self.at_or_below_portable(u)
+    }
+
+    /// [`Thresholds::at_or_below`] one comparison at a time.
+    #[cfg_attr(target_arch = "x86_64", allow(dead_code))]
+    #[inline(always)]
+    fn at_or_below_portable(&self, u: f64) -> u32 {
+        let mut bits = 0;
+        for (k, &t) in self.0.iter().enumerate() {
+            bits |= ((u >= t) as u32) << k;
         }
+        bits
     }
 }
 
@@ -220,6 +225,31 @@ mod tests {
         let n = 20_000;
         let fives = (0..n).filter(|_| sample(&p, &mut rng) == Action::S).count();
         assert!((fives as f64 / n as f64 - 0.75).abs() < 0.02);
+    }
+
+    #[test]
+    fn the_vector_comparisons_are_the_plain_ones() {
+        let mut rng = srmr_lattice::stream(3, 0);
+        for _ in 0..10_000 {
+            let mut w: [f64; 9] = std::array::from_fn(|_| rng.random::<f64>());
+            // Some actions impossible, so that infinities end the row.
+            w.iter_mut()
+                .filter(|_| rng.random::<f64>() < 0.3)
+                .for_each(|v| *v = 0.0);
+            let mut total = 0.0;
+            let running = w.map(|v| {
+                total += v;
+                total
+            });
+            let row = Thresholds(thresholds(&w, &running, 1.0 / total.max(1e-300)));
+            for u in [0.0, rng.random(), rng.random(), 1.0 - f64::EPSILON / 2.0] {
+                assert_eq!(
+                    row.at_or_below(u),
+                    row.at_or_below_portable(u),
+                    "{row:?} {u}"
+                );
+            }
+        }
     }
 
     #[test]
