@@ -255,12 +255,7 @@ impl Robot {
             if self.euler == 1 {
                 return true;
             }
-            let mut reach = InSet {
-                cells: &self.grid.cells,
-                reached: HashSet::new(),
-            };
-            let w = self.grid.width as usize;
-            !links_faces(w, i, ring, &mut reach, &mut Vec::new())
+            !links_faces(&self.grid.cells, self.grid.width as usize, i, ring)
         })
     }
 
@@ -488,14 +483,7 @@ impl Robot {
         let w = self.grid.width as usize;
         let cells = &mut self.grid.cells;
         let queues = &mut self.search.queues;
-        let mut faces = [0usize; 4];
-        let mut k = 0;
-        for (b, j) in [(1u8, i + w), (4, i + 1), (16, i - w), (64, i - 1)] {
-            if ring & b != 0 {
-                faces[k] = j;
-                k += 1;
-            }
-        }
+        let (faces, k) = face_neighbours(w, i, ring);
         if k <= 1 {
             return true;
         }
@@ -610,60 +598,42 @@ impl Robot {
     }
 }
 
-/// Marks the modules a connectivity search reaches.
-trait Reach {
-    /// Whether grid index `k` holds a module not reached before; marks it.
-    fn reach(&mut self, k: usize) -> bool;
-}
-
-/// Marks in a set, for queries that may not change the robot.
-struct InSet<'a> {
-    cells: &'a [u8],
-    reached: HashSet<usize>,
-}
-
-impl Reach for InSet<'_> {
-    fn reach(&mut self, k: usize) -> bool {
-        self.cells[k] == MODULE && self.reached.insert(k)
+/// The grid indices of the modules face-adjacent to grid index `i` (in a
+/// grid `w` cells wide, `ring` its neighbourhood), and how many there are.
+#[inline]
+fn face_neighbours(w: usize, i: usize, ring: u8) -> ([usize; 4], usize) {
+    let mut faces = [0usize; 4];
+    let mut k = 0;
+    for (b, j) in [(1u8, i + w), (4, i + 1), (16, i - w), (64, i - 1)] {
+        if ring & b != 0 {
+            faces[k] = j;
+            k += 1;
+        }
     }
+    (faces, k)
 }
 
 /// Whether the occupied face cells around grid index `i` (in a grid `w`
 /// cells wide) stay connected to each other without the module at `i`
 /// (then the rest of the robot does too, since every path to the module
-/// went through one of them). Visits only modules, breadth first from one
-/// face neighbour, and stops as soon as every other one is reached;
-/// `queue` ends with every module reached but the mover.
-#[inline]
-fn links_faces<R: Reach>(
-    w: usize,
-    i: usize,
-    ring: u8,
-    reach: &mut R,
-    queue: &mut Vec<usize>,
-) -> bool {
-    let mut found = [0usize; 4];
-    let mut count = 0;
-    for (b, j) in [(1u8, i + w), (4, i + 1), (16, i - w), (64, i - 1)] {
-        if ring & b != 0 {
-            found[count] = j;
-            count += 1;
-        }
-    }
+/// went through one of them), for queries that may not change the robot:
+/// breadth first over modules from one face neighbour, marks in a set,
+/// stopping as soon as every other one is reached.
+fn links_faces(cells: &[u8], w: usize, i: usize, ring: u8) -> bool {
+    let (found, count) = face_neighbours(w, i, ring);
     let faces = &found[..count];
-    queue.clear();
     if faces.len() <= 1 {
         return true;
     }
-    reach.reach(i);
-    reach.reach(faces[0]);
-    queue.push(faces[0]);
+    let mut reached = HashSet::from([i, faces[0]]);
+    let mut reach = |k: usize| cells[k] == MODULE && reached.insert(k);
+    let mut queue = vec![faces[0]];
     let mut missing = faces.len() - 1;
     let mut next = 0;
     while let Some(&j) = queue.get(next) {
         next += 1;
         for k in [j + w, j + 1, j - w, j - 1] {
-            if reach.reach(k) {
+            if reach(k) {
                 queue.push(k);
                 if faces.contains(&k) {
                     missing -= 1;

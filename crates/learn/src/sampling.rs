@@ -55,7 +55,7 @@ impl Thresholds {
     fn sample<R: Rng + ?Sized>(&self, rng: &mut R) -> Action {
         let u: f64 = rng.random();
         let at_or_below = self.at_or_below(u);
-        let below = (!at_or_below | 0x100).trailing_zeros();
+        let below = (!at_or_below).trailing_zeros();
         debug_assert_eq!(below, at_or_below.count_ones(), "thresholds in order");
         // A match the compiler makes a copy of `below`, where indexing
         // `Action::ALL` would load from memory on the turn's critical path.
