@@ -114,6 +114,7 @@ impl<'a> Turn<'a> {
     }
 
     /// The support bit under `protocol`.
+    #[inline(always)]
     pub fn support_bit(&self, protocol: Support) -> bool {
         self.robot.support_bit(self.module, protocol)
     }

@@ -143,17 +143,26 @@ impl Grid {
     /// position `k` (ground reads as empty).
     #[inline]
     pub(crate) fn ring(&self, i: usize) -> u8 {
-        let w = self.width as usize;
-        let c = &self.cells;
+        let (c, m, w) = self.around(i);
         let occ = |j: usize| c[j] & MODULE;
-        occ(i + w)
-            | occ(i + w + 1) << 1
-            | occ(i + 1) << 2
-            | occ(i - w + 1) << 3
-            | occ(i - w) << 4
-            | occ(i - w - 1) << 5
-            | occ(i - 1) << 6
-            | occ(i + w - 1) << 7
+        occ(m + w)
+            | occ(m + w + 1) << 1
+            | occ(m + 1) << 2
+            | occ(m - w + 1) << 3
+            | occ(m - w) << 4
+            | occ(m - w - 1) << 5
+            | occ(m - 1) << 6
+            | occ(m + w - 1) << 7
+    }
+
+    /// The three rows around index `i` as one slice, its centre `m` and the
+    /// row length `w`: one bounds check for the eight reads, where indexing
+    /// the grid took one each (the slice's length, `2w + 3`, bounds every
+    /// offset from `m`).
+    #[inline(always)]
+    fn around(&self, i: usize) -> (&[u8], usize, usize) {
+        let w = self.width as u32 as usize;
+        (&self.cells[i - w - 1..][..2 * w + 3], w + 1, w)
     }
 
     /// The ground and obstacle cells among the eight around index `i`, in
@@ -162,16 +171,15 @@ impl Grid {
     /// measured 3–5% more instructions an episode (callgrind).
     #[inline]
     pub(crate) fn solid_ring(&self, i: usize) -> u8 {
-        let w = self.width as usize;
-        let c = &self.cells;
+        let (c, m, w) = self.around(i);
         let solid = |j: usize| (c[j] & GROUND) >> 1;
-        solid(i + w)
-            | solid(i + w + 1) << 1
-            | solid(i + 1) << 2
-            | solid(i - w + 1) << 3
-            | solid(i - w) << 4
-            | solid(i - w - 1) << 5
-            | solid(i - 1) << 6
-            | solid(i + w - 1) << 7
+        solid(m + w)
+            | solid(m + w + 1) << 1
+            | solid(m + 1) << 2
+            | solid(m - w + 1) << 3
+            | solid(m - w) << 4
+            | solid(m - w - 1) << 5
+            | solid(m - 1) << 6
+            | solid(m + w - 1) << 7
     }
 }

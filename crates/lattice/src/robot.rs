@@ -226,23 +226,27 @@ impl Robot {
 
     /// The module's support bit (SPEC section 4): set when it has a South
     /// neighbour that is not supported, by the one-hop or multi-hop protocol.
+    #[inline(always)]
     pub fn support_bit(&self, module: usize, protocol: Support) -> bool {
-        let p = self.cells[module];
-        let below = p.offset((0, -1));
-        if !self.grid.occupied(below) {
+        // By grid index: every cell read is at most two rows below a
+        // module, inside the grid's ground rows.
+        let w = self.grid.width as usize;
+        let cells = &self.grid.cells;
+        let occupied = |j: usize| cells[j] & MODULE != 0;
+        // A module standing on the ground or an obstacle is supported.
+        let grounded = |j: usize| self.grid.solid_at(j - w);
+        let mut below = self.grid.index(self.cells[module]) - w;
+        if !occupied(below) {
             return false;
         }
-        // A module standing on the ground or an obstacle is supported.
-        let grounded = |c: Cell| self.grounded_at(self.grid.index(c));
         match protocol {
-            Support::OneHop => !grounded(below) && !self.grid.occupied(below.offset((0, -1))),
+            Support::OneHop => !grounded(below) && !occupied(below - w),
             Support::MultiHop => {
-                let mut c = below;
-                while self.grid.occupied(c) {
-                    if grounded(c) {
+                while occupied(below) {
+                    if grounded(below) {
                         return false;
                     }
-                    c = c.offset((0, -1));
+                    below -= w;
                 }
                 true
             }

@@ -378,7 +378,15 @@ impl Gaps {
                 // A feature's parameters reach every observation it matches.
                 cache.invalidate();
             }
-            counts.visited().iter().for_each(|&o| cache.forget(o));
+            // A row with one allowed action (a support bit set, or no
+            // pre-screened move) is certain: its counts are all on that
+            // action, so the trace adds zero to it and its row stays as it
+            // is, uncomputed (two rows of three under pre-screening).
+            counts
+                .visited()
+                .iter()
+                .filter(|&&o| policy.space.allowed(o).len() > 1)
+                .for_each(|&o| cache.forget(o));
         }
     }
 
@@ -407,7 +415,9 @@ struct Actor<'a, const SHARED: bool, const MOORE: bool> {
 }
 
 impl<const SHARED: bool, const MOORE: bool> Controller for Actor<'_, SHARED, MOORE> {
-    #[inline]
+    // Always: the episode loop's call would otherwise save and restore
+    // registers on every turn.
+    #[inline(always)]
     fn choose<R: Rng + ?Sized>(&mut self, turn: &Turn<'_>, rng: &mut R) -> Action {
         let k = if SHARED { 0 } else { turn.module };
         let o = if MOORE {
