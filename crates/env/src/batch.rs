@@ -345,22 +345,21 @@ macro_rules! stepping {
 stepping!(Session);
 stepping!(CubeSession);
 
-/// A uniformly random legal action of a mask row (NOP if none).
+/// A uniformly random legal action of a mask row (NOP if none): the `k`-th
+/// of its legal actions, `k` drawn below their number.
 fn pick(row: &[u8], rng: &mut SimRng) -> u8 {
-    let legal = row.iter().filter(|&&v| v != 0).count();
-    if legal == 0 {
+    let mut legal = row
+        .iter()
+        .enumerate()
+        .fold(0u32, |bits, (a, &v)| bits | ((v != 0) as u32) << a);
+    let count = legal.count_ones() as usize;
+    if count == 0 {
         return 0;
     }
-    let mut k = rng.random_range(0..legal);
-    for (a, &v) in row.iter().enumerate() {
-        if v != 0 {
-            if k == 0 {
-                return a as u8;
-            }
-            k -= 1;
-        }
+    for _ in 0..rng.random_range(0..count) {
+        legal &= legal - 1;
     }
-    0
+    legal.trailing_zeros() as u8
 }
 
 fn write_observations<S: Model>(s: &S, obs: &mut [u8], k: usize) {
@@ -375,3 +374,4 @@ fn write_all<S: Model>(s: &mut S, obs: &mut [u8], mask: &mut [u8], k: usize) {
         s.write_mask(i, row);
     }
 }
+

@@ -274,10 +274,7 @@ impl Robot {
         if geometric.is_empty() || !RING_LINKS_FACES[ring as usize] && self.is_cut(i, ring) {
             return ActionSet::EMPTY;
         }
-        geometric
-            .iter()
-            .filter(|&a| self.keeps_ground(self.solid, p, i, a))
-            .collect()
+        self.grounded_moves(p, i, geometric)
     }
 
     /// [`Robot::executable`] for every module at once, in O(n): the cut
@@ -302,10 +299,7 @@ impl Robot {
         if geometric.is_empty() || !RING_LINKS_FACES[ring as usize] && is_cut(i, ring) {
             return ActionSet::EMPTY;
         }
-        geometric
-            .iter()
-            .filter(|&a| self.keeps_ground(self.solid, p, i, a))
-            .collect()
+        self.grounded_moves(p, i, geometric)
     }
 
     /// The moves the slide and convex rules allow the module at `p` (grid
@@ -570,6 +564,25 @@ impl Robot {
         } else {
             (c.y == 0) as usize
         }
+    }
+
+    /// The moves of `set` that [keep the robot grounded](Robot::keeps_ground),
+    /// by module at `p` (grid index `i`): on flat ground one mask, the
+    /// upward moves of the last module on the ground.
+    #[inline]
+    fn grounded_moves(&self, p: Cell, i: usize, set: ActionSet) -> ActionSet {
+        const UPWARD: ActionSet = ActionSet::from_bits(
+            1 << Action::NW as u16 | 1 << Action::N as u16 | 1 << Action::NE as u16,
+        );
+        if !self.solid {
+            return match p.y == 0 && self.grounded == 1 {
+                true => ActionSet::from_bits(set.bits() & !UPWARD.bits()),
+                false => set,
+            };
+        }
+        set.iter()
+            .filter(|&a| self.keeps_ground(true, p, i, a))
+            .collect()
     }
 
     /// The last grounded module may not leave the ground or obstacle it

@@ -52,8 +52,9 @@ impl ObservationSpace {
         1 << (self.base_bits() + self.support.is_some() as u32)
     }
 
-    /// The observation index of a module at its turn.
-    #[inline]
+    /// The observation index of a module at its turn (always inlined: out
+    /// of line, each call reloads the tables' addresses).
+    #[inline(always)]
     pub fn observe(&self, turn: &Turn<'_>) -> usize {
         let base = if self.extended {
             turn.extended().index()
