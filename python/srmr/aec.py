@@ -66,7 +66,14 @@ class SrmrEnv(_spaces.Common, AECEnv):
 
     def observe(self, agent):
         i = self._index[agent]
-        return {"observation": self._s.observe(i), "action_mask": self._s.mask(i)}
+        # The selected agent's mask was made when it was selected, and
+        # nothing has moved since: one mask a turn, not two. (Once the
+        # episode is over no agent is selected by the order.)
+        if agent == self.agent_selection and self._s.current is not None:
+            mask = self.infos[agent]["action_mask"]
+        else:
+            mask = self._s.mask(i)
+        return {"observation": self._s.observe(i), "action_mask": mask}
 
     def step(self, action):
         agent = self.agent_selection
