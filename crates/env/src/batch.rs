@@ -374,4 +374,3 @@ fn write_all<S: Model>(s: &mut S, obs: &mut [u8], mask: &mut [u8], k: usize) {
         s.write_mask(i, row);
     }
 }
-

@@ -452,7 +452,7 @@ impl<C: Controller> Controller for Inert<'_, C> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::{LearnConfig, Learner, Mode, ObservationKind};
+    use crate::config::{LearnConfig, Learner, Mode, ObservationKind, SupportKind};
     use crate::trial::initial_policy;
     use srmr_lattice::stream;
 
@@ -461,19 +461,44 @@ mod tests {
     /// computes every row when its episode first meets it.
     #[test]
     fn kept_probabilities_learn_what_fresh_ones_would() {
-        for (learner, mode, observation) in [
-            (Learner::Gaps, Mode::Centralized, ObservationKind::Moore),
-            (Learner::Gaps, Mode::Distributed, ObservationKind::Moore),
+        // Pre-screened with the support bit: most rows have one allowed
+        // action, and the kept learner does not recompute them.
+        for (learner, mode, observation, prescreen, support) in [
+            (
+                Learner::Gaps,
+                Mode::Centralized,
+                ObservationKind::Moore,
+                false,
+                SupportKind::None,
+            ),
+            (
+                Learner::Gaps,
+                Mode::Distributed,
+                ObservationKind::Moore,
+                false,
+                SupportKind::None,
+            ),
+            (
+                Learner::Gaps,
+                Mode::Distributed,
+                ObservationKind::Moore,
+                true,
+                SupportKind::MultiHop,
+            ),
             (
                 Learner::Llgaps,
                 Mode::Centralized,
                 ObservationKind::Extended,
+                false,
+                SupportKind::None,
             ),
         ] {
             let config = LearnConfig {
                 learner,
                 mode,
                 observation,
+                prescreen,
+                support,
                 modules: 6,
                 ..LearnConfig::default()
             }

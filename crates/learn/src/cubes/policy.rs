@@ -358,29 +358,67 @@ fn noise<R: Rng + ?Sized>(scale: f64, rng: &mut R) -> f64 {
 
 /// Probabilities over the `allowed` actions (a bit per action; zero for
 /// the others) and the running sums a uniform number is compared with.
-/// Every action allowed, this is the plain softmax.
+/// Every action allowed, this is the plain softmax. With the widest
+/// vectors the processor has: each version does the same IEEE operations
+/// in the same order on each action (Rust never fuses a multiply and an
+/// add), so all give the same bits.
+#[inline]
 pub(crate) fn boltzmann(theta: &[f64; A], beta: f64, allowed: u32) -> ([f64; A], [f64; A - 1]) {
-    let on: [bool; A] = std::array::from_fn(|a| allowed >> a & 1 != 0);
-    let max = (0..A).fold(
-        f64::NEG_INFINITY,
-        |m, a| {
-            if on[a] {
-                m.max(theta[a])
-            } else {
-                m
-            }
-        },
-    );
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2.
+        return unsafe { boltzmann_avx2(theta, beta, allowed) };
+    }
+    boltzmann_portable(theta, beta, allowed)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn boltzmann_avx2(theta: &[f64; A], beta: f64, allowed: u32) -> ([f64; A], [f64; A - 1]) {
+    boltzmann_portable(theta, beta, allowed)
+}
+
+/// The actions padded to five vectors of four lanes.
+const LANES: usize = 20;
+
+#[inline(always)]
+fn boltzmann_portable(theta: &[f64; A], beta: f64, allowed: u32) -> ([f64; A], [f64; A - 1]) {
+    // Plain loops: the vectorizer sees through them (the closures of
+    // `array::from_fn` might not be inlined across target features).
+    let mut max = f64::NEG_INFINITY;
+    for (a, &t) in theta.iter().enumerate() {
+        if allowed >> a & 1 != 0 {
+            max = max.max(t);
+        }
+    }
     // Every exponential first (so that they vectorize), then the masked out.
-    let e: [f64; A] = std::array::from_fn(|a| exp(beta * (theta[a] - max)));
-    let e: [f64; A] = std::array::from_fn(|a| if on[a] { e[a] } else { 0.0 });
-    let total: f64 = e.iter().sum();
-    let p = e.map(|v| v / total);
-    let mut running = 0.0;
+    let mut x = [0.0; LANES];
+    for a in 0..A {
+        x[a] = beta * (theta[a] - max);
+    }
+    let mut e = [0.0; LANES];
+    for a in 0..LANES {
+        let v = exp(x[a]);
+        e[a] = if a < A && allowed >> a & 1 != 0 {
+            v
+        } else {
+            0.0
+        };
+    }
+    let total: f64 = e[..A].iter().sum();
+    let mut p = [0.0; A];
+    for a in 0..A {
+        p[a] = e[a] / total;
+    }
+    let mut running = [0.0; A - 1];
+    let mut sum = 0.0;
+    for a in 0..A - 1 {
+        sum += e[a];
+        running[a] = sum;
+    }
     let mut cum = [0.0; A - 1];
-    for (a, c) in cum.iter_mut().enumerate() {
-        running += e[a];
-        *c = running / total;
+    for a in 0..A - 1 {
+        cum[a] = running[a] / total;
     }
     (p, cum)
 }
@@ -405,8 +443,68 @@ const MIRROR_BITS: [u32; 18] = {
     table
 };
 
+/// Where each 6-bit chunk of the cell bits goes in the mirror image:
+/// `MIRROR_CHUNKS[j][v]` is the image of bits `6j..6j + 6` holding `v`.
+const MIRROR_CHUNKS: [[u32; 64]; 3] = {
+    let mut table = [[0u32; 64]; 3];
+    let mut j = 0;
+    while j < 3 {
+        let mut v = 0;
+        while v < 64 {
+            let mut k = 0;
+            while k < 6 {
+                if v >> k & 1 != 0 {
+                    table[j][v] |= 1 << MIRROR_BITS[6 * j + k];
+                }
+                k += 1;
+            }
+            v += 1;
+        }
+        j += 1;
+    }
+    table
+};
+
 /// The y-mirror image of an observation: its 18 cell bits mirrored, the
 /// support bit kept.
+#[inline]
 pub fn mirror_observation(o: u32) -> u32 {
-    (0..18).fold(o & !CELLS, |m, k| m | (o >> k & 1) << MIRROR_BITS[k])
+    let chunk = |j: usize| MIRROR_CHUNKS[j][(o >> (6 * j) & 63) as usize];
+    (o & !CELLS) | chunk(0) | chunk(1) | chunk(2)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_vector_width_gives_the_same_bits() {
+        let mut rng = srmr_lattice::stream(7, 0);
+        for i in 0..10_000u32 {
+            // Some rows wide enough that e^x underflows to zero.
+            let wide = if i % 3 == 0 { 600.0 } else { 3.0 };
+            let theta: [f64; A] = std::array::from_fn(|_| rng.random_range(-wide..wide));
+            let allowed = 1 | i.wrapping_mul(2_654_435_761) & ALL;
+            let want = boltzmann_portable(&theta, 1.5, allowed);
+            assert_eq!(boltzmann(&theta, 1.5, allowed), want);
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: checked just above.
+                assert_eq!(unsafe { boltzmann_avx2(&theta, 1.5, allowed) }, want);
+            }
+            let p = want.0;
+            assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+            assert!((0..A).all(|a| (allowed >> a & 1 != 0) || p[a] == 0.0));
+        }
+    }
+
+    #[test]
+    fn the_mirror_tables_move_each_bit() {
+        for (k, &b) in MIRROR_BITS.iter().enumerate() {
+            assert_eq!(mirror_observation(1 << k), 1 << b);
+        }
+        let o = 0b10_1100_0111_0101_1010 | SUPPORT_BIT;
+        let bitwise = (0..18).fold(o & !CELLS, |m, k| m | (o >> k & 1) << MIRROR_BITS[k]);
+        assert_eq!(mirror_observation(o), bitwise);
+    }
 }
