@@ -94,6 +94,102 @@ fn grow(m: u32) -> u32 {
         | ((m & !Z_LO) >> 9)
 }
 
+/// The 26 cells around the centre.
+const AROUND: u32 = ((1 << 27) - 1) & !(1 << 13);
+
+/// The cells of the 3×3×3 block that touch those of `m` (face, edge or
+/// corner) or are in `m`.
+#[inline]
+fn grow26(m: u32) -> u32 {
+    let x = m | ((m & !X_HI) << 1) | ((m & !X_LO) >> 1);
+    let y = x | ((x & !Y_HI) << 3) | ((x & !Y_LO) >> 3);
+    y | ((y & !Z_HI) << 9) | ((y & !Z_LO) >> 9)
+}
+
+/// The unit squares at the centre (its two perpendicular face neighbours
+/// and the cell diagonal between them): 12, three bits each.
+const SQUARES: [u32; 12] = {
+    let mut table = [0u32; 12];
+    let mut n = 0;
+    let mut a = 0;
+    while a < 6 {
+        let mut b = a + 1;
+        while b < 6 {
+            if perpendicular(FACES[a], FACES[b]) {
+                table[n] =
+                    1 << bit(FACES[a]) | 1 << bit(FACES[b]) | 1 << bit(add(FACES[a], FACES[b]));
+                n += 1;
+            }
+            b += 1;
+        }
+        a += 1;
+    }
+    table
+};
+
+/// The 2×2×2 blocks at the centre, one an octant: seven bits each.
+const BLOCKS: [u32; 8] = {
+    let mut table = [0u32; 8];
+    let mut k = 0;
+    while k < 8 {
+        let s = [
+            (k & 1) as i32 * 2 - 1,
+            (k >> 1 & 1) as i32 * 2 - 1,
+            (k >> 2) as i32 * 2 - 1,
+        ];
+        let mut c: i32 = 1;
+        while c < 8 {
+            let o = [(c & 1) * s[0], (c >> 1 & 1) * s[1], (c >> 2) * s[2]];
+            table[k] |= 1 << bit(o);
+            c += 1;
+        }
+        k += 1;
+    }
+    table
+};
+
+/// The centre's share of the Euler number `V - E + F - C` of the robot's
+/// cube complex (`docs/cubes.md`, "Connectivity without a search"), times
+/// eight: each of its face neighbours' edges is shared by 2 modules, each
+/// full square by 4 and each full 2×2×2 block by 8. `occ`: the modules
+/// around it.
+#[inline]
+pub fn euler_share8(occ: u32) -> i32 {
+    let full = |m: &u32| (occ & m == *m) as i32;
+    8 - 4 * (occ & FACE_MASK).count_ones() as i32 + 2 * SQUARES.iter().map(full).sum::<i32>()
+        - BLOCKS.iter().map(full).sum::<i32>()
+}
+
+/// How the Euler number changes when a module is added at the centre:
+/// one vertex, its edges to the face neighbours, the squares and blocks
+/// it completes.
+#[inline]
+pub fn euler_star(occ: u32) -> i32 {
+    let full = |m: &u32| (occ & m == *m) as i32;
+    1 - (occ & FACE_MASK).count_ones() as i32 + SQUARES.iter().map(full).sum::<i32>()
+        - BLOCKS.iter().map(full).sum::<i32>()
+}
+
+/// Whether the cells around the centre that hold no module (empty,
+/// obstacle or ground) touch each other through such cells of the 3×3×3
+/// block, the centre aside. Then a module entering the centre cannot
+/// enclose a cavity.
+#[inline]
+pub fn others_linked_locally(occ: u32) -> bool {
+    let others = !occ & AROUND;
+    if others == 0 {
+        return true;
+    }
+    let mut reach = others & others.wrapping_neg();
+    loop {
+        let next = grow26(reach) & others;
+        if next == reach {
+            return reach == others;
+        }
+        reach = next;
+    }
+}
+
 /// The modules (`occ`) and solid cells (`solid`) around a module.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Around {
@@ -236,6 +332,26 @@ pub fn prescreened(observation: u32) -> ActionSet {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn euler_tables_count_squares_and_blocks() {
+        assert_eq!(SQUARES.iter().map(|m| m.count_ones()).sum::<u32>(), 36);
+        assert_eq!(BLOCKS.iter().fold(0, |a, m| a | m), AROUND);
+        // A module alone; in the middle of a full 3×3×3 block (of its
+        // 8 shares, each 1 / 8 of an inner vertex's); a module with one
+        // face neighbour (a vertex and an edge: 1 - 1).
+        assert_eq!(euler_star(0), 1);
+        assert_eq!(euler_star(AROUND), 1 - 6 + 12 - 8);
+        assert_eq!(euler_share8(AROUND), 8 - 24 + 24 - 8);
+        assert_eq!(euler_star(1 << bit([1, 0, 0])), 0);
+        // Two layers of empty cells split by a full middle layer.
+        let middle = (0..27)
+            .filter(|b| b / 9 == 1 && *b != 13)
+            .fold(0, |m, b| m | 1 << b);
+        assert!(!others_linked_locally(middle));
+        assert!(others_linked_locally(middle & !(1 << bit([1, 0, 0]))));
+        assert!(others_linked_locally(0));
+    }
 
     #[test]
     fn tables_follow_the_offsets() {

@@ -2,7 +2,7 @@
 //! cells, a dense grid around them, and the moves that keep it valid.
 
 use crate::action::{Action, ActionSet, Cell, FACES};
-use crate::neighbourhood::{bit, Around};
+use crate::neighbourhood::{bit, euler_share8, euler_star, others_linked_locally, Around};
 use std::collections::{HashSet, VecDeque};
 use thiserror::Error;
 
@@ -114,6 +114,44 @@ impl Grid {
         (((c.z + 1) * self.h + (c.y - self.y0)) * self.w + (c.x - self.x0)) as usize
     }
 
+    /// Whether some cell without a module (empty, obstacle) cannot reach
+    /// the grid's edge through such cells, moving to any of the 26 around:
+    /// a cavity. The margin's cells all reach it.
+    fn has_cavity(&self) -> bool {
+        let (w, h, l) = (self.w as usize, self.h as usize, self.l as usize);
+        let mut seen = vec![false; self.cells.len()];
+        // The first cell is in the ground layer, which reaches every edge.
+        let mut stack = vec![0usize];
+        seen[0] = true;
+        let mut reached = 1;
+        while let Some(k) = stack.pop() {
+            let (x, y, z) = (k % w, k / w % h, k / (w * h));
+            for dz in -1..=1isize {
+                for dy in -1..=1isize {
+                    for dx in -1..=1isize {
+                        let (nx, ny, nz) = (x as isize + dx, y as isize + dy, z as isize + dz);
+                        if nx < 0
+                            || ny < 0
+                            || nz < 0
+                            || nx >= w as isize
+                            || ny >= h as isize
+                            || nz >= l as isize
+                        {
+                            continue;
+                        }
+                        let n = (nz as usize * h + ny as usize) * w + nx as usize;
+                        if !seen[n] && self.cells[n] & MODULE == 0 {
+                            seen[n] = true;
+                            reached += 1;
+                            stack.push(n);
+                        }
+                    }
+                }
+            }
+        }
+        reached < self.cells.iter().filter(|&&c| c & MODULE == 0).count()
+    }
+
     #[inline]
     fn has_margin(&self, c: Cell) -> bool {
         let m = MARGIN - 1;
@@ -130,12 +168,17 @@ impl Grid {
     /// they come from `z` instead of the grid.
     #[inline]
     fn around<const SOLID: bool>(&self, i: usize, z: i32) -> Around {
-        let (sy, sz) = (self.w as usize, (self.w * self.h) as usize);
+        // One slice over the block, its centre at `m`: one bounds check for
+        // the nine rows (the widths as u32, so that the offsets provably
+        // stay inside it).
+        let (sy, sz) = (self.w as u32 as usize, (self.w * self.h) as u32 as usize);
+        let m = sz + sy + 1;
+        let block = &self.cells[i - m..][..2 * m + 1];
         let (mut occ, mut solid) = (0u32, 0u32);
         let mut b = 0;
-        for j in [i - sz, i, i + sz] {
+        for j in [m - sz, m, m + sz] {
             for k in [j - sy, j, j + sy] {
-                let row: &[u8; 3] = self.cells[k - 1..k + 2].try_into().expect("three cells");
+                let row: &[u8; 3] = block[k - 1..k + 2].try_into().expect("three cells");
                 // Bit 0 (a module) of the three bytes, packed (and bit 1, solid).
                 let r = u32::from_le_bytes([row[0], row[1], row[2], 0]);
                 occ |= ((r & 1) | (r >> 7 & 2) | (r >> 14 & 4)) << b;
@@ -169,6 +212,15 @@ pub struct Robot {
     grounded: usize,
     /// A connectivity search's queue, one slot per module.
     queue: Vec<usize>,
+    /// The Euler number of the robot's cube complex, kept by every move.
+    euler: i32,
+    /// No cavity (a bounded region of cells without modules) was there at
+    /// the start, and no move since can have enclosed one: then with
+    /// `euler == 1` the robot has no tunnel, and the 3×3×3 block decides
+    /// connectivity.
+    cavity_free: bool,
+    /// The cells a cavity check has reached.
+    region: Vec<usize>,
 }
 
 fn validate(cells: &[Cell], obstacles: &[Cell]) -> Result<(), InvalidRobot> {
@@ -238,8 +290,13 @@ impl Robot {
             grid,
             grounded: 0,
             queue,
+            euler: 0,
+            cavity_free: false,
+            region: Vec::new(),
         };
         robot.grounded = (0..robot.len()).filter(|&m| robot.is_grounded(m)).count();
+        robot.euler = robot.euler_from_scratch();
+        robot.cavity_free = !robot.grid.has_cavity();
         Ok(robot)
     }
 
@@ -335,7 +392,9 @@ impl Robot {
         if geometric.is_empty() {
             return geometric;
         }
-        if !around.links_faces_locally() && !self.rest_connected_slow(module) {
+        if !around.links_faces_locally()
+            && (self.tunnel_free() || !self.rest_connected_slow(module))
+        {
             return ActionSet::EMPTY;
         }
         geometric
@@ -355,7 +414,7 @@ impl Robot {
             return geometric;
         }
         let i = self.grid.index(p);
-        if !around.links_faces_locally() && !self.links_faces(i, around) {
+        if !self.rest_linked(i, around) {
             return ActionSet::EMPTY;
         }
         geometric
@@ -414,13 +473,21 @@ impl Robot {
         if grounded == 0 {
             return None;
         }
-        if !around.links_faces_locally() && !self.links_faces(i, around) {
+        if !self.rest_linked(i, around) {
             return None;
         }
         self.grid.cells[i] = EMPTY;
         self.grid.cells[ti] = MODULE;
         self.cells[module] = t;
         self.grounded = grounded;
+        // The module leaves its cell (its star goes), then enters the
+        // target, seeing its old cell empty.
+        let entered = self.grid.around::<false>(ti, t.z).occ;
+        self.euler += euler_star(entered) - euler_star(around.occ);
+        if self.cavity_free && !others_linked_locally(entered) {
+            self.cavity_free = !self.encloses_a_cavity(ti, entered);
+        }
+        debug_assert_eq!(self.euler, self.euler_from_scratch());
         if !self.grid.has_margin(t) {
             self.regrow();
         }
@@ -436,6 +503,112 @@ impl Robot {
         if let Ok(grid) = Grid::covering(&self.cells, &self.obstacles) {
             self.grid = grid;
         }
+    }
+
+    /// Whether the robot is known to have no tunnel (`docs/cubes.md`,
+    /// "Connectivity without a search"): its Euler number is `1 - tunnels
+    /// + cavities`, and it has no cavity.
+    #[inline]
+    fn tunnel_free(&self) -> bool {
+        self.cavity_free && self.euler == 1
+    }
+
+    /// Whether the rest of the robot stays face-connected without the
+    /// module at grid index `i`: its 3×3×3 block links its face
+    /// neighbours, or (in a robot that may have a tunnel) a search does.
+    #[inline]
+    fn rest_linked(&mut self, i: usize, around: Around) -> bool {
+        if around.links_faces_locally() {
+            return true;
+        }
+        if self.tunnel_free() {
+            debug_assert!(
+                !self.links_faces(i, around),
+                "a cut the search does not find"
+            );
+            return false;
+        }
+        self.links_faces(i, around)
+    }
+
+    /// Whether a region of cells without modules next to the module that
+    /// has just entered grid index `ti` is now enclosed: a flood fill from
+    /// each of its neighbours without a module (26 around), each stopping
+    /// at the first cell that is open (in the ground layer, or with no
+    /// module above it in its column). A fill that runs out of cells has
+    /// found a cavity.
+    #[inline(never)]
+    fn encloses_a_cavity(&mut self, ti: usize, entered: u32) -> bool {
+        let layer = (self.grid.w * self.grid.h) as usize;
+        let offsets = self.grid.around;
+        let cells = &mut self.grid.cells;
+        let open = |cells: &[u8], k: usize| {
+            k < layer
+                || (k + layer..cells.len())
+                    .step_by(layer)
+                    .all(|j| cells[j] & MODULE == 0)
+        };
+        let region = &mut self.region;
+        region.clear();
+        let mut enclosed = false;
+        let mut others = !entered & ((1 << 27) - 1) & !(1 << 13);
+        'starts: while others != 0 {
+            let b = others.trailing_zeros() as usize;
+            others &= others - 1;
+            let s = (ti as isize + offsets[b]) as usize;
+            if cells[s] & SEEN != 0 {
+                // Reached by an earlier fill, which was open.
+                continue;
+            }
+            cells[s] |= SEEN;
+            region.push(s);
+            let mut next = region.len() - 1;
+            while next < region.len() {
+                let k = region[next];
+                next += 1;
+                if open(cells, k) {
+                    continue 'starts;
+                }
+                // Not open: a module above it, so its neighbours are inside
+                // the grid.
+                for &o in &offsets {
+                    let n = (k as isize + o) as usize;
+                    let v = cells[n];
+                    if v & (MODULE | SEEN) == 0 {
+                        cells[n] = v | SEEN;
+                        region.push(n);
+                    }
+                }
+            }
+            enclosed = true;
+            break;
+        }
+        for &k in region.iter() {
+            cells[k] &= !SEEN;
+        }
+        enclosed
+    }
+
+    /// The Euler number `V - E + F - C` of the robot's cube complex:
+    /// modules, face-adjacent pairs, full 2×2 squares, full 2×2×2 blocks.
+    fn euler_from_scratch(&self) -> i32 {
+        let eighths: i32 = (0..self.len())
+            .map(|m| euler_share8(self.around(m).occ))
+            .sum();
+        debug_assert_eq!(eighths % 8, 0);
+        eighths / 8
+    }
+
+    /// The Euler number of the robot's cube complex (`docs/cubes.md`,
+    /// "Connectivity without a search"), as kept by the moves.
+    pub fn euler_number(&self) -> i32 {
+        self.euler
+    }
+
+    /// Whether the robot may have a cavity: false when it had none at the
+    /// start and no move since can have enclosed one.
+    pub fn may_have_cavity(&self) -> bool {
+        !self.cavity_free
     }
 
     /// Whether the face neighbours of the module at grid index `i` are
@@ -574,6 +747,41 @@ mod tests {
             Robot::with_obstacles(vec![c(0, 0, 1)], vec![c(0, 0, 0)]).is_ok(),
             "grounded on an obstacle"
         );
+    }
+
+    /// The 3×3×3 shell around (1, 1, 1), without the cells `missing`.
+    fn shell(missing: &[Cell]) -> Vec<Cell> {
+        let mut cells = Vec::new();
+        for z in 0..3 {
+            for y in 0..3 {
+                for x in 0..3 {
+                    let c = Cell::new(x, y, z);
+                    if c != Cell::new(1, 1, 1) && !missing.contains(&c) {
+                        cells.push(c);
+                    }
+                }
+            }
+        }
+        cells
+    }
+
+    #[test]
+    fn a_cavity_is_seen_at_the_start_and_when_a_move_encloses_one() {
+        // A hollow cube: a sphere's Euler number, 1 - 0 tunnels + 1 cavity.
+        let hollow = Robot::new(shell(&[])).unwrap();
+        assert!(hollow.may_have_cavity());
+        assert_eq!(hollow.euler_number(), 2);
+        // The lid's centre missing, a module above it steps down into it
+        // (sliding along the one beside it) and closes the cavity.
+        let mut cells = shell(&[Cell::new(1, 1, 2)]);
+        cells.extend([Cell::new(1, 1, 3), Cell::new(2, 1, 3)]);
+        let mut r = Robot::new(cells).unwrap();
+        assert!(!r.may_have_cavity());
+        assert_eq!(r.euler_number(), 1);
+        let m = r.len() - 2;
+        assert_eq!(r.try_move(m, Action::face(5)), Some(Cell::new(1, 1, 2)));
+        assert!(r.may_have_cavity());
+        assert_eq!(r.euler_number(), 2);
     }
 
     #[test]

@@ -186,6 +186,52 @@ fn reference(r: &Robot) -> Reference {
     }
 }
 
+/// `V - E + F - C` of the modules' cube complex, counted from the cells:
+/// each face-adjacent pair, full unit square and full 2×2×2 block once,
+/// from its lowest corner.
+fn reference_euler(modules: &HashSet<Cell>) -> i32 {
+    let has = |c: &Cell, o: [i32; 3]| modules.contains(&c.offset(o));
+    let mut chi = 0;
+    for c in modules {
+        chi += 1;
+        let axes = [[1, 0, 0], [0, 1, 0], [0, 0, 1]];
+        chi -= axes.iter().filter(|&&a| has(c, a)).count() as i32;
+        for (a, b) in [(0, 1), (0, 2), (1, 2)] {
+            let (a, b) = (axes[a], axes[b]);
+            let ab = [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
+            chi += (has(c, a) && has(c, b) && has(c, ab)) as i32;
+        }
+        let block = (1..8).all(|k| has(c, [k & 1, k >> 1 & 1, k >> 2]));
+        chi -= block as i32;
+    }
+    chi
+}
+
+/// Whether some cell without a module is enclosed by modules: not reached
+/// from outside the modules' bounding box through such cells, moving to
+/// any of the 26 around.
+fn reference_has_cavity(modules: &HashSet<Cell>) -> bool {
+    let lo = |f: fn(&Cell) -> i32| modules.iter().map(f).min().unwrap() - 1;
+    let hi = |f: fn(&Cell) -> i32| modules.iter().map(f).max().unwrap() + 1;
+    let (x0, y0, z0) = (lo(|c| c.x), lo(|c| c.y), lo(|c| c.z));
+    let (x1, y1, z1) = (hi(|c| c.x), hi(|c| c.y), hi(|c| c.z));
+    let inside =
+        |c: &Cell| (x0..=x1).contains(&c.x) && (y0..=y1).contains(&c.y) && (z0..=z1).contains(&c.z);
+    let start = Cell::new(x0, y0, z0);
+    let mut seen = HashSet::from([start]);
+    let mut queue = VecDeque::from([start]);
+    while let Some(c) = queue.pop_front() {
+        for &o in &OFFSETS[1..] {
+            let n = c.offset(o);
+            if inside(&n) && !modules.contains(&n) && seen.insert(n) {
+                queue.push_back(n);
+            }
+        }
+    }
+    let cells = (x1 - x0 + 1) * (y1 - y0 + 1) * (z1 - z0 + 1);
+    seen.len() + modules.len() < cells as usize
+}
+
 fn growth() -> impl Strategy<Value = Vec<(usize, usize)>> {
     prop::collection::vec((0..64usize, 0..6usize), 1..24)
 }
@@ -219,6 +265,21 @@ proptest! {
                 prop_assert_eq!(t, p.offset(a.offset()));
                 prop_assert!(r.executable(m).contains(a.inverse()), "{} undone by {}", a, a.inverse());
             }
+        }
+    }
+
+    #[test]
+    fn the_euler_number_and_the_cavity_flag_follow_the_moves(
+        steps in prop::collection::vec((0..64usize, 0..6usize), 1..48),
+        obstacles in scattered(),
+        turns in prop::collection::vec((0..64usize, 0..19usize), 1..80),
+    ) {
+        let mut r = robot(&steps, &obstacles);
+        for (m, a) in turns {
+            r.try_move(m % r.len(), Action::from_index(a).unwrap());
+            let modules: HashSet<Cell> = r.cells().iter().copied().collect();
+            prop_assert_eq!(r.euler_number(), reference_euler(&modules));
+            prop_assert!(r.may_have_cavity() || !reference_has_cavity(&modules));
         }
     }
 
