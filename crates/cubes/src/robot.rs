@@ -162,11 +162,11 @@ impl Grid {
             && self.l - 2 - c.z >= m
     }
 
-    /// The 26 cells around index `i`, read as nine rows of three cells
-    /// (a bounds check a row rather than a cell). `SOLID` false: a flat
-    /// world, where the only solid cells are the ground below `z = 0`, so
-    /// they come from `z` instead of the grid.
-    #[inline]
+    /// The 26 cells around index `i`, read as nine rows of three cells.
+    /// `SOLID` false: a flat world, where the only solid cells are the
+    /// ground below `z = 0`, so they come from `z` instead of the grid.
+    /// Always inlined: a move reads two blocks.
+    #[inline(always)]
     fn around<const SOLID: bool>(&self, i: usize, z: i32) -> Around {
         // One slice over the block, its centre at `m`: one bounds check for
         // the nine rows (the widths as u32, so that the offsets provably
