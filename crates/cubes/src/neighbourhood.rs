@@ -148,26 +148,35 @@ const BLOCKS: [u32; 8] = {
     table
 };
 
-/// The centre's share of the Euler number `V - E + F - C` of the robot's
-/// cube complex (`docs/cubes.md`, "Connectivity without a search"), times
-/// eight: each of its face neighbours' edges is shared by 2 modules, each
-/// full square by 4 and each full 2×2×2 block by 8. `occ`: the modules
-/// around it.
+/// The cells of the robot's cube complex at the centre, given the
+/// modules `occ` around it: its edges to face neighbours, the full unit
+/// squares and the full 2×2×2 blocks it is a corner of.
 #[inline]
-pub fn euler_share8(occ: u32) -> i32 {
+fn star(occ: u32) -> (i32, i32, i32) {
     let full = |m: &u32| (occ & m == *m) as i32;
-    8 - 4 * (occ & FACE_MASK).count_ones() as i32 + 2 * SQUARES.iter().map(full).sum::<i32>()
-        - BLOCKS.iter().map(full).sum::<i32>()
+    (
+        (occ & FACE_MASK).count_ones() as i32,
+        SQUARES.iter().map(full).sum(),
+        BLOCKS.iter().map(full).sum(),
+    )
 }
 
-/// How the Euler number changes when a module is added at the centre:
-/// one vertex, its edges to the face neighbours, the squares and blocks
-/// it completes.
+/// How the Euler number `V - E + F - C` of the robot's cube complex
+/// (`docs/cubes.md`, "Connectivity without a search") changes when a
+/// module is added at the centre: one vertex, and the edges, squares and
+/// blocks it completes.
 #[inline]
 pub fn euler_star(occ: u32) -> i32 {
-    let full = |m: &u32| (occ & m == *m) as i32;
-    1 - (occ & FACE_MASK).count_ones() as i32 + SQUARES.iter().map(full).sum::<i32>()
-        - BLOCKS.iter().map(full).sum::<i32>()
+    let (edges, squares, blocks) = star(occ);
+    1 - edges + squares - blocks
+}
+
+/// The centre's share of the Euler number, times eight: an edge is shared
+/// by 2 modules, a square by 4, a block by 8.
+#[inline]
+pub fn euler_share8(occ: u32) -> i32 {
+    let (edges, squares, blocks) = star(occ);
+    8 - 4 * edges + 2 * squares - blocks
 }
 
 /// Whether the cells around the centre that hold no module (empty,
