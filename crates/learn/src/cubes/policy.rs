@@ -76,6 +76,55 @@ pub(crate) struct Row {
     allowed: u32,
 }
 
+/// Observations below this have their row found in a dense table: the
+/// 18 cell bits and the support bit.
+const DENSE: u32 = 1 << 19;
+
+/// Where each observation's row is: a table over the 19-bit observations
+/// (one load a turn, where a hash map's lookup waited on two cache misses
+/// in the tens of thousands of rows a 3D policy meets), made zeroed at the
+/// first row; any wider observation in a hash map.
+#[derive(Clone, Default, PartialEq)]
+pub(crate) struct RowIndex {
+    /// One more than the row of each observation below [`DENSE`]; 0: none.
+    dense: Vec<u32>,
+    wide: FxHashMap<u32, usize>,
+}
+
+impl RowIndex {
+    #[inline]
+    fn get(&self, o: u32) -> Option<usize> {
+        if o < DENSE {
+            match self.dense.get(o as usize) {
+                Some(&r) if r != 0 => Some(r as usize - 1),
+                _ => None,
+            }
+        } else {
+            self.wide.get(&o).copied()
+        }
+    }
+
+    fn insert(&mut self, o: u32, row: usize) {
+        if o < DENSE {
+            if self.dense.is_empty() {
+                self.dense = vec![0; DENSE as usize];
+            }
+            self.dense[o as usize] = u32::try_from(row + 1).expect("fewer rows than observations");
+        } else {
+            self.wide.insert(o, row);
+        }
+    }
+}
+
+impl std::fmt::Debug for RowIndex {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let dense = self.dense.iter().filter(|&&r| r != 0).count();
+        f.debug_struct("RowIndex")
+            .field("rows", &(dense + self.wide.len()))
+            .finish()
+    }
+}
+
 /// LLGAPS's parameters: per mask, a weight per action.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Features {
@@ -109,7 +158,7 @@ pub struct CubePolicy {
     pub space: CubeSpace,
     /// LLGAPS's weights; none for a tabular policy.
     pub features: Option<Features>,
-    pub(crate) index: FxHashMap<u32, usize>,
+    pub(crate) index: RowIndex,
     pub(crate) rows: Vec<Row>,
     /// Rows met this episode.
     pub(crate) visited: Vec<usize>,
@@ -174,7 +223,7 @@ impl CubePolicy {
         let (c, mirrored) = self.canonical(o);
         let t = match &self.features {
             Some(f) => f.scores(c),
-            None => self.index.get(&c).map_or([0.0; A], |&i| self.rows[i].theta),
+            None => self.index.get(c).map_or([0.0; A], |i| self.rows[i].theta),
         };
         if mirrored {
             std::array::from_fn(|a| t[Action::from_index(a).expect("one of 19").mirrored().index()])
@@ -195,7 +244,7 @@ impl CubePolicy {
         let (c, mirrored) = self.canonical(o);
         let theta = match &self.features {
             Some(f) => f.scores(c),
-            None => self.index.get(&c).map_or([0.0; A], |&i| self.rows[i].theta),
+            None => self.index.get(c).map_or([0.0; A], |i| self.rows[i].theta),
         };
         let (_, cum) = boltzmann(&theta, self.beta, self.space.allowed(c).0);
         let a =
@@ -225,7 +274,7 @@ impl CubePolicy {
     /// The row of (canonical) `o`, made when first met: a tabular row with
     /// `init` noise from `rng`.
     pub(crate) fn row<R: Rng + ?Sized>(&mut self, o: u32, init: f64, rng: &mut R) -> usize {
-        if let Some(&i) = self.index.get(&o) {
+        if let Some(i) = self.index.get(o) {
             return i;
         }
         let theta = if self.features.is_none() && init > 0.0 {
