@@ -77,6 +77,25 @@ pub const OFFSETS: [[i32; 3]; 19] = {
     table
 };
 
+/// Each action's y-mirror image: the action whose offset has `-y`.
+const MIRRORED: [u8; 19] = {
+    let mut table = [0u8; 19];
+    let mut a = 0;
+    while a < 19 {
+        let o = OFFSETS[a];
+        let mut b = 0;
+        while b < 19 {
+            let m = OFFSETS[b];
+            if m[0] == o[0] && m[1] == -o[1] && m[2] == o[2] {
+                table[a] = b as u8;
+            }
+            b += 1;
+        }
+        a += 1;
+    }
+    table
+};
+
 /// One of the 19 actions: NOP, a face direction, or an edge diagonal.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct Action(u8);
@@ -139,9 +158,9 @@ impl Action {
     }
 
     /// The y-mirror image: N and S swap.
+    #[inline]
     pub fn mirrored(self) -> Action {
-        let [x, y, z] = self.offset();
-        Action::of_offset([x, -y, z]).expect("mirrors are moves")
+        Action(MIRRORED[self.index()])
     }
 
     /// The action with this offset, if any (corner diagonals have none).
@@ -208,6 +227,7 @@ mod tests {
             assert_eq!(a.inverse().inverse(), a);
             assert_eq!(a.mirrored().mirrored(), a);
             let [x, y, z] = a.offset();
+            assert_eq!(a.mirrored().offset(), [x, -y, z]);
             let nonzero = [x, y, z].iter().filter(|&&v| v != 0).count();
             assert_eq!(
                 nonzero,
