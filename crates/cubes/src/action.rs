@@ -77,8 +77,9 @@ pub const OFFSETS: [[i32; 3]; 19] = {
     table
 };
 
-/// Each action's y-mirror image: the action whose offset has `-y`.
-const MIRRORED: [u8; 19] = {
+/// Each action's y-mirror image, by index: the action whose offset has
+/// `-y` (the observation's bits mirror by it too).
+pub const MIRRORED: [u8; 19] = {
     let mut table = [0u8; 19];
     let mut a = 0;
     while a < 19 {

@@ -29,7 +29,7 @@ mod robot;
 mod shape;
 mod stepper;
 
-pub use action::{Action, ActionSet, Cell, EDGES, FACES, OFFSETS};
+pub use action::{Action, ActionSet, Cell, EDGES, FACES, MIRRORED, OFFSETS};
 pub use episode::{Controller, Episode, EpisodeResult, Observer, Turn, Uniform};
 pub use neighbourhood::{bit, prescreened, seen, Around, FACE_MASK};
 pub use robot::{block_cells, InvalidRobot, Robot, MAX_GRID_CELLS, MAX_MODULES};

@@ -95,7 +95,7 @@ fn grow(m: u32) -> u32 {
 }
 
 /// The 26 cells around the centre.
-const AROUND: u32 = ((1 << 27) - 1) & !(1 << 13);
+pub(crate) const AROUND: u32 = ((1 << 27) - 1) & !(1 << 13);
 
 /// The cells of the 3×3×3 block that touch those of `m` (face, edge or
 /// corner) or are in `m`.

@@ -2,7 +2,7 @@
 //! cells, a dense grid around them, and the moves that keep it valid.
 
 use crate::action::{Action, ActionSet, Cell, FACES};
-use crate::neighbourhood::{bit, euler_share8, euler_star, others_linked_locally, Around};
+use crate::neighbourhood::{bit, euler_share8, euler_star, others_linked_locally, Around, AROUND};
 use std::collections::{HashSet, VecDeque};
 use thiserror::Error;
 
@@ -551,7 +551,7 @@ impl Robot {
         let region = &mut self.region;
         region.clear();
         let mut enclosed = false;
-        let mut others = !entered & ((1 << 27) - 1) & !(1 << 13);
+        let mut others = !entered & AROUND;
         'starts: while others != 0 {
             let b = others.trailing_zeros() as usize;
             others &= others - 1;

@@ -475,18 +475,11 @@ fn boltzmann_portable(theta: &[f64; A], beta: f64, allowed: u32) -> ([f64; A], [
 /// Bit `k` of an observation goes to bit `MIRROR_BITS[k]` in its y-mirror
 /// image (N and S swap, and the edges with them).
 const MIRROR_BITS: [u32; 18] = {
+    // Bit `k` is the cell at offset `k + 1`, the offset of action `k + 1`.
     let mut table = [0u32; 18];
     let mut k = 0;
     while k < 18 {
-        let o = srmr_cubes::OFFSETS[k + 1];
-        let mut j = 1;
-        while j < 19 {
-            let t = srmr_cubes::OFFSETS[j];
-            if t[0] == o[0] && t[1] == -o[1] && t[2] == o[2] {
-                table[k] = (j - 1) as u32;
-            }
-            j += 1;
-        }
+        table[k] = srmr_cubes::MIRRORED[k + 1] as u32 - 1;
         k += 1;
     }
     table
