@@ -42,6 +42,14 @@ impl<'a> Turn<'a> {
 /// Maps a turn to an action.
 pub trait Controller {
     fn choose<R: Rng + ?Sized>(&mut self, turn: &Turn<'_>, rng: &mut R) -> Action;
+
+    /// Called before each turn with the modules whose turns come after it
+    /// in the step, in order: a controller may start to fetch what it will
+    /// read then (a large policy's rows), so that the memory's latency
+    /// passes during this turn. It must not change what any turn chooses.
+    /// Nothing by default.
+    #[inline(always)]
+    fn next_turns(&mut self, _robot: &Robot, _next: &[usize]) {}
 }
 
 /// Watches an episode; `()` watches nothing.
@@ -119,7 +127,8 @@ impl Episode {
         observer.start(robot);
         for t in 0..self.steps {
             self.order.fill_with(&shuffle, &mut order, rng);
-            for &module in &order {
+            for (j, &module) in order.iter().enumerate() {
+                controller.next_turns(robot, &order[j + 1..]);
                 let around = robot.around(module);
                 let turn = Turn {
                     t,

@@ -4,7 +4,7 @@
 //! positions are worked out once per length.
 //!
 //! - [`below`]: `rng.random_range(0..bound)` for a `u32` or `usize` bound.
-//! - [`Shuffle`]: `slice.shuffle(rng)` for slices of one length.
+//! - [`Shuffle`]: `slice.shuffle(rng)` of `0..len` for one length.
 
 use rand::Rng;
 
@@ -23,28 +23,33 @@ pub fn below<R: Rng + ?Sized>(rng: &mut R, bound: u32) -> u32 {
     result
 }
 
-/// `slice.shuffle(rng)` for slices of one length: `rand`'s forward
-/// Fisher-Yates, which takes the indices of several positions from one
-/// random number below the product of their ranges, then divides it by
-/// each range in turn. Here where the chunks start is worked out once, and
-/// each division is a multiplication by a reciprocal (exact for 32-bit
-/// numbers: Lemire, Kaser and Kurz, "Faster remainder by direct
-/// computation", 2019).
+/// `(0..len).collect::<Vec<_>>().shuffle(rng)` for one length, into a
+/// slice: `rand`'s forward Fisher-Yates, which takes the indices of several
+/// positions from one random number below the product of their ranges,
+/// then divides it by each range in turn. Here where the chunks start is
+/// worked out once, each division is a multiplication by a reciprocal
+/// (exact for 32-bit numbers: Lemire, Kaser and Kurz, "Faster remainder by
+/// direct computation", 2019), and the swaps are done inside out: position
+/// `i` still holds `i` when its swap comes, so the swap is two stores and
+/// the slice needs no filling first.
 #[derive(Clone, Debug, Default)]
 pub struct Shuffle {
-    positions: Vec<Position>,
+    len: usize,
+    /// The chunks, in order; position 0 draws nothing and is in none.
+    chunks: Vec<Chunk>,
+    /// Per position `i`: `ceil(2^64 / (i + 1))`, to divide by its range `i + 1`.
+    reciprocals: Vec<u64>,
 }
 
-/// What position `i` of the shuffle does.
+/// Positions `start..end` take their indices from one random number below
+/// `below`, the product of their ranges; the last of them takes what is
+/// left of it, unless the slice ends before the chunk would (`cut`).
 #[derive(Clone, Copy, Debug)]
-struct Position {
-    /// A new chunk: a random number below this (0: none).
-    chunk_below: u32,
-    /// The chunk's last position: its index is what is left of the chunk.
-    last: bool,
-    /// `i + 1`, the range of position `i`'s index, and `ceil(2^64 / (i + 1))`.
-    range: u32,
-    reciprocal: u64,
+struct Chunk {
+    below: u32,
+    start: usize,
+    end: usize,
+    cut: bool,
 }
 
 impl Shuffle {
@@ -56,64 +61,74 @@ impl Shuffle {
         );
         // `rand`'s `IncreasingUniform` from 0: one index per position, a
         // chunk's worth of indices from each draw.
-        let mut left: u8 = 1;
-        let positions = (0..len as u32)
-            .map(|i| {
-                let range = i + 1;
-                let (chunk_below, next) = match left.checked_sub(1) {
-                    Some(next) => (0, next),
-                    None => {
-                        let (bound, count) = chunk_bound(range);
-                        (bound, count - 1)
-                    }
-                };
-                left = next;
-                Position {
-                    chunk_below,
-                    last: next == 0,
-                    range,
-                    reciprocal: (u64::MAX / u64::from(range)).wrapping_add(1),
-                }
-            })
+        let mut chunks = Vec::new();
+        let mut start = 1;
+        while start < len {
+            let (below, count) = chunk_bound(start as u32 + 1);
+            let end = (start + count as usize).min(len);
+            let cut = end < start + count as usize;
+            chunks.push(Chunk {
+                below,
+                start,
+                end,
+                cut,
+            });
+            start = end;
+        }
+        let reciprocals = (0..len as u64)
+            .map(|i| (u64::MAX / (i + 1)).wrapping_add(1))
             .collect();
-        Shuffle { positions }
+        Shuffle {
+            len,
+            chunks,
+            reciprocals,
+        }
     }
 
     pub fn len(&self) -> usize {
-        self.positions.len()
+        self.len
     }
 
     pub fn is_empty(&self) -> bool {
-        self.positions.is_empty()
+        self.len == 0
     }
 
-    /// Shuffles `slice` (of this shuffle's length) as `slice.shuffle(rng)` does.
+    /// Fills `order` (of this shuffle's length) with `0..len` as
+    /// `slice.shuffle(rng)` leaves it.
     #[inline]
-    pub fn shuffle<T, R: Rng + ?Sized>(&self, slice: &mut [T], rng: &mut R) {
-        assert_eq!(
-            slice.len(),
-            self.positions.len(),
-            "a shuffle of another length"
-        );
-        if slice.len() <= 1 {
+    pub fn permutation<R: Rng + ?Sized>(&self, order: &mut [usize], rng: &mut R) {
+        assert_eq!(order.len(), self.len, "a shuffle of another length");
+        if let Some(first) = order.first_mut() {
+            *first = 0;
+        }
+        if self.len <= 1 {
             return;
         }
-        let mut chunk = 0u32;
-        for (i, p) in self.positions.iter().enumerate() {
-            if p.chunk_below != 0 {
-                chunk = below(rng, p.chunk_below);
+        for chunk in &self.chunks {
+            let mut left = below(rng, chunk.below);
+            let divided = if chunk.cut { chunk.end } else { chunk.end - 1 };
+            for (i, &reciprocal) in self.reciprocals[chunk.start..divided]
+                .iter()
+                .enumerate()
+                .map(|(k, r)| (chunk.start + k, r))
+            {
+                let quotient = ((u128::from(reciprocal) * u128::from(left)) >> 64) as u32;
+                let index = left - quotient * (i as u32 + 1);
+                left = quotient;
+                swap_in(order, i, index as usize);
             }
-            let index = if p.last {
-                chunk
-            } else {
-                let quotient = ((u128::from(p.reciprocal) * u128::from(chunk)) >> 64) as u32;
-                let index = chunk - quotient * p.range;
-                chunk = quotient;
-                index
-            };
-            slice.swap(i, index as usize);
+            if !chunk.cut {
+                swap_in(order, divided, left as usize);
+            }
         }
     }
+}
+
+/// Position `i`'s swap with `j <= i`, where `i` holds `i`.
+#[inline(always)]
+fn swap_in(order: &mut [usize], i: usize, j: usize) {
+    order[i] = order[j];
+    order[j] = i;
 }
 
 /// `(m (m + 1) ... (m + count - 1), count)`, the longest such product that
@@ -164,10 +179,11 @@ mod tests {
             let shuffle = Shuffle::new(len);
             for seed in 0..20 {
                 let (mut a, mut b) = (stream(seed, len as u64), stream(seed, len as u64));
-                let (mut x, mut y): (Vec<usize>, Vec<usize>) =
-                    ((0..len).collect(), (0..len).collect());
+                // Whatever the slice held before.
+                let mut x: Vec<usize> = vec![usize::MAX; len];
                 for _ in 0..5 {
-                    shuffle.shuffle(&mut x, &mut a);
+                    shuffle.permutation(&mut x, &mut a);
+                    let mut y: Vec<usize> = (0..len).collect();
                     y.shuffle(&mut b);
                     assert_eq!(x, y, "len {len} seed {seed}");
                 }
@@ -181,8 +197,8 @@ mod tests {
     fn values_are_stable() {
         let mut rng = stream(42, 0);
         let draws: Vec<u32> = (0..8).map(|_| below(&mut rng, 9)).collect();
-        let mut order: Vec<usize> = (0..10).collect();
-        Shuffle::new(10).shuffle(&mut order, &mut rng);
+        let mut order = vec![0; 10];
+        Shuffle::new(10).permutation(&mut order, &mut rng);
         assert_eq!(draws, [6, 1, 7, 8, 8, 8, 7, 7]);
         assert_eq!(order, [8, 3, 1, 0, 9, 7, 2, 5, 6, 4]);
     }

@@ -44,10 +44,7 @@ impl TurnOrder {
         let n = order.len() as u32;
         match self {
             TurnOrder::Fixed => order.iter_mut().enumerate().for_each(|(i, m)| *m = i),
-            TurnOrder::Shuffled => {
-                order.iter_mut().enumerate().for_each(|(i, m)| *m = i);
-                shuffle.shuffle(order, rng);
-            }
+            TurnOrder::Shuffled => shuffle.permutation(order, rng),
             TurnOrder::Random => order.iter_mut().for_each(|m| *m = below(rng, n) as usize),
         }
     }

@@ -40,6 +40,7 @@ impl Controller for CubePolicyController {
             policies: &mut self.policies,
             init: 0.0,
             learning: false,
+            ahead: None,
         }
         .choose(turn, rng)
     }

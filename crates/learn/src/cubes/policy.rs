@@ -60,21 +60,27 @@ impl CubeSpace {
 }
 
 /// One observation's parameters (tabular) or scores (LLGAPS: the sum of
-/// the weights of the masks it matches), probabilities and counts.
+/// the weights of the masks it matches), probabilities and counts. In
+/// this order, from a cache line's start: a turn reads the first four
+/// lines (up to `obs`), unless the row must be computed again.
 #[derive(Clone, Debug, PartialEq)]
+#[repr(C, align(64))]
 pub(crate) struct Row {
-    pub(crate) obs: u32,
-    pub(crate) theta: [f64; A],
-    p: [f64; A],
     /// Running sums of `p` over the first 18 actions: a uniform number's
     /// action is how many of them it is at or above.
     cum: [f64; A - 1],
+    counts: [u32; A],
+    allowed: u32,
     /// `p` and `cum` (and an LLGAPS row's scores) are up to date.
     fresh: bool,
-    counts: [u32; A],
     met: bool,
-    allowed: u32,
+    pub(crate) obs: u32,
+    pub(crate) theta: [f64; A],
+    p: [f64; A],
 }
+
+/// The bytes of a row a turn reads when the row is up to date.
+const TURN_BYTES: usize = std::mem::offset_of!(Row, theta);
 
 /// Observations below this have their row found in a dense table: the
 /// 18 cell bits and the support bit.
@@ -296,6 +302,24 @@ impl CubePolicy {
         self.rows.len() - 1
     }
 
+    /// Asks the processor to bring (canonical) `o`'s row into the cache, if
+    /// it has one; changes nothing.
+    #[inline(always)]
+    pub(crate) fn prefetch_row(&self, o: u32) {
+        if let Some(row) = self.index.get(o).and_then(|i| self.rows.get(i)) {
+            prefetch_bytes(row, TURN_BYTES);
+        }
+    }
+
+    /// Asks the processor to bring where (canonical) `o`'s row is into the
+    /// cache; changes nothing.
+    #[inline(always)]
+    pub(crate) fn prefetch_index(&self, o: u32) {
+        if let Some(entry) = self.index.dense.get(o as usize) {
+            prefetch(entry);
+        }
+    }
+
     /// Draws (canonical) `o`'s action and, when `learning`, counts it.
     #[inline]
     pub(crate) fn act<R: Rng + ?Sized>(
@@ -312,7 +336,7 @@ impl CubePolicy {
             if let Some(f) = &self.features {
                 row.theta = f.scores(o);
             }
-            (row.p, row.cum) = boltzmann(&row.theta, beta, row.allowed);
+            boltzmann_into(&row.theta, beta, row.allowed, &mut row.p, &mut row.cum);
             row.fresh = true;
         }
         let u: f64 = rng.random();
@@ -339,10 +363,20 @@ impl CubePolicy {
     /// counts then start again. Tabular: `theta(o, a) += alpha R (C(o, a) -
     /// pi(a | o) N(o))`; LLGAPS: `w(m, a) += alpha R beta sum_o mask_m(o)
     /// (C(o, a) - pi(a | o) N(o))`, and every row's scores change.
-    pub(crate) fn update(&mut self, alpha: f64, reward: f64) {
+    ///
+    /// When the next episode keeps this beta (`next_beta`), a tabular row
+    /// that changed is computed again here, in cache, rather than when next
+    /// met, which would wait on memory for its parameters: the same
+    /// numbers. A row with one allowed action is certain and stays as it is
+    /// (its trace is zero).
+    pub(crate) fn update(&mut self, alpha: f64, reward: f64, next_beta: f64) {
         let beta = self.beta;
+        let recompute = next_beta == beta;
         let mut changed = false;
-        for &i in &self.visited {
+        for (k, &i) in self.visited.iter().enumerate() {
+            if let Some(&ahead) = self.visited.get(k + 4) {
+                prefetch(&self.rows[ahead]);
+            }
             let row = &mut self.rows[i];
             let n = row.counts.iter().sum::<u32>() as f64;
             if reward != 0.0 {
@@ -352,7 +386,11 @@ impl CubePolicy {
                         for (t, d) in row.theta.iter_mut().zip(d) {
                             *t += alpha * reward * d;
                         }
-                        row.fresh = false;
+                        if !recompute {
+                            row.fresh = false;
+                        } else if row.allowed.count_ones() > 1 {
+                            boltzmann_into(&row.theta, beta, row.allowed, &mut row.p, &mut row.cum);
+                        }
                     }
                     Some(f) => {
                         for (mask, w) in f.masks.iter().zip(&mut f.weights) {
@@ -387,6 +425,31 @@ impl CubePolicy {
     }
 }
 
+/// A hint that `value` will be read soon: each of its cache lines
+/// prefetched (nothing where there is no such instruction).
+#[inline(always)]
+fn prefetch<T>(value: &T) {
+    prefetch_bytes(value, std::mem::size_of::<T>());
+}
+
+/// [`prefetch`] of the first `bytes` of `value`.
+#[inline(always)]
+fn prefetch_bytes<T>(value: &T, bytes: usize) {
+    debug_assert!(bytes <= std::mem::size_of::<T>());
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        let start = (value as *const T).cast::<i8>();
+        for offset in (0..bytes).step_by(64) {
+            // SAFETY: a prefetch reads nothing and cannot fault; the
+            // address is inside `value`.
+            unsafe { _mm_prefetch::<_MM_HINT_T0>(start.add(offset)) };
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (value, bytes);
+}
+
 /// The initial parameters' noise: uniform in `[-init_scale, init_scale]`,
 /// or none.
 pub(crate) fn init_noise(config: &LearnConfig) -> f64 {
@@ -413,25 +476,52 @@ fn noise<R: Rng + ?Sized>(scale: f64, rng: &mut R) -> f64 {
 /// add), so all give the same bits.
 #[inline]
 pub(crate) fn boltzmann(theta: &[f64; A], beta: f64, allowed: u32) -> ([f64; A], [f64; A - 1]) {
+    let (mut p, mut cum) = ([0.0; A], [0.0; A - 1]);
+    boltzmann_into(theta, beta, allowed, &mut p, &mut cum);
+    (p, cum)
+}
+
+/// [`boltzmann`] into `p` and `cum` (a row's own, where a returned pair
+/// would be copied into them).
+#[inline]
+pub(crate) fn boltzmann_into(
+    theta: &[f64; A],
+    beta: f64,
+    allowed: u32,
+    p: &mut [f64; A],
+    cum: &mut [f64; A - 1],
+) {
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {
         // SAFETY: the processor has AVX2.
-        return unsafe { boltzmann_avx2(theta, beta, allowed) };
+        return unsafe { boltzmann_avx2(theta, beta, allowed, p, cum) };
     }
-    boltzmann_portable(theta, beta, allowed)
+    boltzmann_portable(theta, beta, allowed, p, cum)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn boltzmann_avx2(theta: &[f64; A], beta: f64, allowed: u32) -> ([f64; A], [f64; A - 1]) {
-    boltzmann_portable(theta, beta, allowed)
+unsafe fn boltzmann_avx2(
+    theta: &[f64; A],
+    beta: f64,
+    allowed: u32,
+    p: &mut [f64; A],
+    cum: &mut [f64; A - 1],
+) {
+    boltzmann_portable(theta, beta, allowed, p, cum)
 }
 
 /// The actions padded to five vectors of four lanes.
 const LANES: usize = 20;
 
 #[inline(always)]
-fn boltzmann_portable(theta: &[f64; A], beta: f64, allowed: u32) -> ([f64; A], [f64; A - 1]) {
+fn boltzmann_portable(
+    theta: &[f64; A],
+    beta: f64,
+    allowed: u32,
+    p: &mut [f64; A],
+    cum: &mut [f64; A - 1],
+) {
     // Plain loops: the vectorizer sees through them (the closures of
     // `array::from_fn` might not be inlined across target features).
     let mut max = f64::NEG_INFINITY;
@@ -455,7 +545,6 @@ fn boltzmann_portable(theta: &[f64; A], beta: f64, allowed: u32) -> ([f64; A], [
         };
     }
     let total: f64 = e[..A].iter().sum();
-    let mut p = [0.0; A];
     for a in 0..A {
         p[a] = e[a] / total;
     }
@@ -465,11 +554,9 @@ fn boltzmann_portable(theta: &[f64; A], beta: f64, allowed: u32) -> ([f64; A], [
         sum += e[a];
         running[a] = sum;
     }
-    let mut cum = [0.0; A - 1];
     for a in 0..A - 1 {
         cum[a] = running[a] / total;
     }
-    (p, cum)
 }
 
 /// Bit `k` of an observation goes to bit `MIRROR_BITS[k]` in its y-mirror
@@ -527,12 +614,15 @@ mod tests {
             let wide = if i % 3 == 0 { 600.0 } else { 3.0 };
             let theta: [f64; A] = std::array::from_fn(|_| rng.random_range(-wide..wide));
             let allowed = 1 | i.wrapping_mul(2_654_435_761) & ALL;
-            let want = boltzmann_portable(&theta, 1.5, allowed);
+            let mut want = ([0.0; A], [0.0; A - 1]);
+            boltzmann_portable(&theta, 1.5, allowed, &mut want.0, &mut want.1);
             assert_eq!(boltzmann(&theta, 1.5, allowed), want);
             #[cfg(target_arch = "x86_64")]
             if std::arch::is_x86_feature_detected!("avx2") {
+                let mut got = ([0.0; A], [0.0; A - 1]);
                 // SAFETY: checked just above.
-                assert_eq!(unsafe { boltzmann_avx2(&theta, 1.5, allowed) }, want);
+                unsafe { boltzmann_avx2(&theta, 1.5, allowed, &mut got.0, &mut got.1) };
+                assert_eq!(got, want);
             }
             let p = want.0;
             assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-12);
@@ -548,5 +638,40 @@ mod tests {
         let o = 0b10_1100_0111_0101_1010 | SUPPORT_BIT;
         let bitwise = (0..18).fold(o & !CELLS, |m, k| m | (o >> k & 1) << MIRROR_BITS[k]);
         assert_eq!(mirror_observation(o), bitwise);
+    }
+
+    /// The update computes changed rows again when the beta stays, where
+    /// they would otherwise be computed when next met: the same rows.
+    #[test]
+    fn rows_computed_in_the_update_are_those_computed_when_met() {
+        for prescreen in [false, true] {
+            let mut policy = CubePolicy {
+                space: CubeSpace {
+                    prescreen,
+                    support: SupportKind::None,
+                },
+                ..CubePolicy::new(1.5)
+            };
+            let mut rng = srmr_lattice::stream(4, 0);
+            for episode in 0..20 {
+                for _ in 0..300 {
+                    // Few observations, so that episodes meet rows again.
+                    let o = rng.random_range(0..64u32) << (episode % 3);
+                    policy.act(o, 0.01, true, &mut rng);
+                }
+                let (mut eager, mut lazy) = (policy.clone(), policy.clone());
+                let reward = rng.random_range(-2.0..2.0);
+                eager.update(0.1, reward, 1.5);
+                lazy.update(0.1, reward, f64::NAN);
+                for row in &mut lazy.rows {
+                    if !row.fresh {
+                        boltzmann_into(&row.theta, 1.5, row.allowed, &mut row.p, &mut row.cum);
+                        row.fresh = true;
+                    }
+                }
+                assert_eq!(eager.rows, lazy.rows, "episode {episode}");
+                policy = eager;
+            }
+        }
     }
 }

@@ -16,6 +16,8 @@ pub(crate) struct Actor<'a> {
     pub(crate) policies: &'a mut [CubePolicy],
     pub(crate) init: f64,
     pub(crate) learning: bool,
+    /// The module whose index entry was fetched, and its observation then.
+    pub(crate) ahead: Option<(usize, u32)>,
 }
 
 impl Controller for Actor<'_> {
@@ -34,6 +36,34 @@ impl Controller for Actor<'_> {
         } else {
             a
         }
+    }
+
+    /// Starts fetching the rows the next modules will most likely read,
+    /// of their observations now (a turn before may change them), without
+    /// the support bit. The rows are too many for the caches (tens of
+    /// thousands of 0.5 kB), so a turn would otherwise wait on memory
+    /// twice: for the row's place in the index, then for the row. So the
+    /// index is fetched two turns ahead and the row one turn ahead.
+    #[inline(always)]
+    fn next_turns(&mut self, robot: &Robot, next: &[usize]) {
+        let observed = |policies: &[CubePolicy], module: usize| {
+            let policy = &policies[if policies.len() == 1 { 0 } else { module }];
+            policy.canonical(robot.around(module).observation()).0
+        };
+        if let Some(&first) = next.first() {
+            let o = match self.ahead {
+                Some((module, o)) if module == first => o,
+                _ => observed(self.policies, first),
+            };
+            let k = if self.policies.len() == 1 { 0 } else { first };
+            self.policies[k].prefetch_row(o);
+        }
+        self.ahead = next.get(1).map(|&second| {
+            let o = observed(self.policies, second);
+            let k = if self.policies.len() == 1 { 0 } else { second };
+            self.policies[k].prefetch_index(o);
+            (second, o)
+        });
     }
 }
 
@@ -98,6 +128,7 @@ pub fn train_cubes(config: &LearnConfig, seed: u64) -> CubeTrained {
                     policies: &mut policies,
                     init,
                     learning: true,
+                    ahead: None,
                 };
                 episode.run(&mut robot, &mut actor, &mut rng, &mut ())
             };
@@ -106,16 +137,16 @@ pub fn train_cubes(config: &LearnConfig, seed: u64) -> CubeTrained {
             let reward = task_rewards
                 .as_ref()
                 .map_or_else(|| result.reward(), |r| r.robot);
-            let a = alpha.at(e);
+            let (a, next_beta) = (alpha.at(e), beta.at(e + 1));
             if n == 1 {
-                policies[0].update(a, reward);
+                policies[0].update(a, reward, next_beta);
             } else {
                 for (k, p) in policies.iter_mut().enumerate() {
                     let own = match &task_rewards {
                         Some(r) => r.modules[k],
                         None => result.displacement[k] as f64,
                     };
-                    p.update(a, own);
+                    p.update(a, own, next_beta);
                 }
             }
             curve.push(reward);
