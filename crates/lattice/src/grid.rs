@@ -112,6 +112,11 @@ impl Grid {
         ((c.y + GROUND_ROWS) * self.width + (c.x - self.x0)) as usize
     }
 
+    /// The grid index of each of `cells`.
+    pub(crate) fn indices(&self, cells: &[Cell]) -> Vec<usize> {
+        cells.iter().map(|&c| self.index(c)).collect()
+    }
+
     fn contains(&self, c: Cell) -> bool {
         c.x >= self.x0
             && c.x - self.x0 < self.width
@@ -143,43 +148,40 @@ impl Grid {
     /// position `k` (ground reads as empty).
     #[inline]
     pub(crate) fn ring(&self, i: usize) -> u8 {
-        let (c, m, w) = self.around(i);
-        let occ = |j: usize| c[j] & MODULE;
-        occ(m + w)
-            | occ(m + w + 1) << 1
-            | occ(m + 1) << 2
-            | occ(m - w + 1) << 3
-            | occ(m - w) << 4
-            | occ(m - w - 1) << 5
-            | occ(m - 1) << 6
-            | occ(m + w - 1) << 7
-    }
-
-    /// The three rows around index `i` as one slice, its centre `m` and the
-    /// row length `w`: one bounds check for the eight reads, where indexing
-    /// the grid took one each (the slice's length, `2w + 3`, bounds every
-    /// offset from `m`).
-    #[inline(always)]
-    fn around(&self, i: usize) -> (&[u8], usize, usize) {
-        let w = self.width as u32 as usize;
-        (&self.cells[i - w - 1..][..2 * w + 3], w + 1, w)
+        self.gather::<MODULE>(i)
     }
 
     /// The ground and obstacle cells among the eight around index `i`, in
     /// the bit order of [`Grid::ring`].
-    /// Written out as `ring` is: one helper taking the bit to read
-    /// measured 3–5% more instructions an episode (callgrind).
     #[inline]
     pub(crate) fn solid_ring(&self, i: usize) -> u8 {
-        let (c, m, w) = self.around(i);
-        let solid = |j: usize| (c[j] & GROUND) >> 1;
-        solid(m + w)
-            | solid(m + w + 1) << 1
-            | solid(m + 1) << 2
-            | solid(m - w + 1) << 3
-            | solid(m - w) << 4
-            | solid(m - w - 1) << 5
-            | solid(m - 1) << 6
-            | solid(m + w - 1) << 7
+        self.gather::<GROUND>(i)
+    }
+
+    /// Flag `FLAG` of the eight cells around index `i`, in the bit order of
+    /// [`Grid::ring`]: the three rows read as three words (one bounds check),
+    /// each cell's flag moved to its own byte in ring order, then the eight
+    /// bytes' flags gathered into one by a multiplication, where reading the
+    /// cells one at a time took twice the instructions (callgrind).
+    #[inline(always)]
+    fn gather<const FLAG: u8>(&self, i: usize) -> u8 {
+        let w = self.width as u32 as usize;
+        let rows = &self.cells[i - w - 1..][..2 * w + 4];
+        // Bytes: west, centre, east, beyond.
+        let row = |j: usize| {
+            let bytes: [u8; 4] = rows[j..j + 4].try_into().expect("four cells");
+            u64::from(u32::from_le_bytes(bytes) >> FLAG.trailing_zeros())
+        };
+        let (south, here, north) = (row(0), row(w), row(2 * w));
+        // Byte `k` of `x`: the cell of ring bit `k` (N, NE, E, SE, S, SW, W, NW).
+        let x = ((north >> 8) & 0x0101)
+            | (here & 0x01_0000)
+            | ((south & 0x01_0000) << 8)
+            | ((south & 0x0100) << 24)
+            | ((south & 0x01) << 40)
+            | ((here & 0x01) << 48)
+            | ((north & 0x01) << 56);
+        // Bit 0 of byte `k` to bit `56 + k`; no two partial products meet.
+        (x.wrapping_mul(0x0102_0408_1020_4080) >> 56) as u8
     }
 }

@@ -55,6 +55,10 @@ pub enum InvalidRobot {
 pub struct Robot {
     cells: Vec<Cell>,
     grid: Grid,
+    /// Each module's grid index, kept with `cells` and the grid: a turn
+    /// reads it where working it out from the cell took a multiplication
+    /// and four loads.
+    at: Vec<usize>,
     /// Modules whose cell below is ground or an obstacle.
     grounded: usize,
     /// Static blocking cells at `y >= 0`, sorted; shared by clones.
@@ -107,6 +111,7 @@ impl Robot {
         let euler = euler_number(&cells);
         Ok(Robot {
             search: Search::default(),
+            at: grid.indices(&cells),
             cells,
             grid,
             grounded,
@@ -134,7 +139,7 @@ impl Robot {
 
     /// Whether the module stands on the ground or on an obstacle.
     pub fn is_grounded(&self, module: usize) -> bool {
-        self.grounded_at(self.grid.index(self.cells[module]))
+        self.grounded_at(self.at[module])
     }
 
     /// The same robot on the same cells with other obstacles, checked again.
@@ -192,13 +197,13 @@ impl Robot {
 
     /// True occupancy of the eight cells around a module.
     pub fn neighbourhood(&self, module: usize) -> Neighbourhood {
-        Neighbourhood(self.grid.ring(self.grid.index(self.cells[module])))
+        Neighbourhood(self.grid.ring(self.at[module]))
     }
 
     /// Which of the eight cells around a module are ground or obstacles
     /// (the `moore-blocked` observation's extra bits, `docs/worlds.md`).
     pub fn blocked_around(&self, module: usize) -> Neighbourhood {
-        Neighbourhood(self.grid.solid_ring(self.grid.index(self.cells[module])))
+        Neighbourhood(self.grid.solid_ring(self.at[module]))
     }
 
     /// The module's 8-bit Moore observation (SPEC section 4).
@@ -235,7 +240,7 @@ impl Robot {
         let occupied = |j: usize| cells[j] & MODULE != 0;
         // A module standing on the ground or an obstacle is supported.
         let grounded = |j: usize| self.grid.solid_at(j - w);
-        let mut below = self.grid.index(self.cells[module]) - w;
+        let mut below = self.at[module] - w;
         if !occupied(below) {
             return false;
         }
@@ -267,8 +272,7 @@ impl Robot {
     /// after) instead of a set: the same moves, several times faster, for
     /// callers that hold the robot mutably (the environments' masks).
     pub fn executable_mut(&mut self, module: usize) -> ActionSet {
-        let p = self.cells[module];
-        let i = self.grid.index(p);
+        let (p, i) = (self.cells[module], self.at[module]);
         let ring = self.grid.ring(i);
         let geometric = self.geometric(self.solid, p, i, ring);
         if geometric.is_empty() || !RING_LINKS_FACES[ring as usize] && self.is_cut(i, ring) {
@@ -292,8 +296,7 @@ impl Robot {
     /// module is a cut module: `is_cut(grid index, ring)` is asked only
     /// when some move is possible and the ring cannot settle it.
     fn executable_given(&self, module: usize, is_cut: impl FnOnce(usize, u8) -> bool) -> ActionSet {
-        let p = self.cells[module];
-        let i = self.grid.index(p);
+        let (p, i) = (self.cells[module], self.at[module]);
         let ring = self.grid.ring(i);
         let geometric = self.geometric(self.solid, p, i, ring);
         if geometric.is_empty() || !RING_LINKS_FACES[ring as usize] && is_cut(i, ring) {
@@ -367,7 +370,7 @@ impl Robot {
     /// Tries `action` for `module`: executes it and returns the new cell, or
     /// returns `None` for NOP and for a failed action (the robot is unchanged).
     pub fn try_move(&mut self, module: usize, action: Action) -> Option<Cell> {
-        let i = self.grid.index(self.cells[module]);
+        let i = self.at[module];
         let ring = self.grid.ring(i);
         self.try_move_from(module, action, i, ring)
     }
@@ -419,6 +422,7 @@ impl Robot {
             i64::from(EULER[self.grid.ring(ti) as usize]) - i64::from(EULER[ring as usize]);
         self.grid.cells[ti] = MODULE;
         self.cells[module] = t;
+        self.at[module] = ti;
         self.grounded = self.grounded + self.on_ground(SOLID, t, ti) - self.on_ground(SOLID, p, i);
         if !self.grid.has_margin(t) && !self.regrow(module, p, i) {
             return None;
@@ -435,6 +439,7 @@ impl Robot {
     fn regrow(&mut self, module: usize, p: Cell, i: usize) -> bool {
         match Grid::covering(&self.cells, &self.obstacles) {
             Ok(grid) => {
+                self.at = grid.indices(&self.cells);
                 self.grid = grid;
                 true
             }
@@ -446,6 +451,7 @@ impl Robot {
                     - i64::from(EULER[self.grid.ring(ti) as usize]);
                 self.grid.cells[i] = MODULE;
                 self.cells[module] = p;
+                self.at[module] = i;
                 self.grounded = self.grounded + self.on_ground(self.solid, p, i)
                     - self.on_ground(self.solid, t, ti);
                 self.outgrown = true;
@@ -544,7 +550,8 @@ impl Robot {
     /// Grid index and ring of a module, for the episode loop.
     #[inline]
     pub(crate) fn ring_of(&self, module: usize) -> (usize, u8) {
-        let i = self.grid.index(self.cells[module]);
+        let i = self.at[module];
+        debug_assert_eq!(i, self.grid.index(self.cells[module]), "module {module}'s index");
         (i, self.grid.ring(i))
     }
 
@@ -607,6 +614,7 @@ impl Robot {
     pub fn shuffle_modules<R: rand::Rng + ?Sized>(&mut self, rng: &mut R) {
         use rand::seq::SliceRandom;
         self.cells.shuffle(rng);
+        self.at = self.grid.indices(&self.cells);
     }
 
     /// Checks validity from scratch (for tests and assertions).
