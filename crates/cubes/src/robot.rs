@@ -108,6 +108,11 @@ impl Grid {
             && (-1..self.l - 1).contains(&c.z)
     }
 
+    /// The grid index of each of `cells`.
+    fn indices(&self, cells: &[Cell]) -> Vec<usize> {
+        cells.iter().map(|&c| self.index(c)).collect()
+    }
+
     #[inline]
     fn index(&self, c: Cell) -> usize {
         debug_assert!(self.contains(c), "{c} outside the grid");
@@ -173,17 +178,17 @@ impl Grid {
         // stay inside it).
         let (sy, sz) = (self.w as u32 as usize, (self.w * self.h) as u32 as usize);
         let m = sz + sy + 1;
-        let block = &self.cells[i - m..][..2 * m + 1];
+        // One more cell at the end, so that each row reads as a word.
+        let block = &self.cells[i - m..][..2 * m + 2];
         let (mut occ, mut solid) = (0u32, 0u32);
         let mut b = 0;
         for j in [m - sz, m, m + sz] {
             for k in [j - sy, j, j + sy] {
-                let row: &[u8; 3] = block[k - 1..k + 2].try_into().expect("three cells");
-                // Bit 0 (a module) of the three bytes, packed (and bit 1, solid).
-                let r = u32::from_le_bytes([row[0], row[1], row[2], 0]);
-                occ |= ((r & 1) | (r >> 7 & 2) | (r >> 14 & 4)) << b;
+                let bytes: [u8; 4] = block[k - 1..k + 3].try_into().expect("four cells");
+                let r = u32::from_le_bytes(bytes);
+                occ |= gather3(r) << b;
                 if SOLID {
-                    solid |= ((r >> 1 & 1) | (r >> 8 & 2) | (r >> 15 & 4)) << b;
+                    solid |= gather3(r >> 1) << b;
                 }
                 b += 3;
             }
@@ -198,6 +203,15 @@ impl Grid {
     }
 }
 
+/// Bit 0 of the first three bytes of `r`, packed into three bits: one
+/// multiplication moves bit 0 to bit 14, bit 8 to 15 and bit 16 to 16
+/// (no other partial products land there), where shifting and masking
+/// each took twice the instructions.
+#[inline(always)]
+fn gather3(r: u32) -> u32 {
+    ((r & 0x01_0101).wrapping_mul(0x4081) >> 14) & 7
+}
+
 /// The nine cells below a module (`dz = -1`).
 const BELOW: u32 = 0x1ff;
 
@@ -208,6 +222,9 @@ pub struct Robot {
     cells: Vec<Cell>,
     obstacles: Vec<Cell>,
     grid: Grid,
+    /// Each module's grid index, kept with `cells` and the grid (working it
+    /// out from the cell takes two multiplications and six loads).
+    at: Vec<usize>,
     /// Modules standing on something solid.
     grounded: usize,
     /// A connectivity search's queue, one slot per module.
@@ -285,6 +302,7 @@ impl Robot {
         let grid = Grid::covering(&cells, &obstacles)?;
         let queue = vec![0; cells.len()];
         let mut robot = Robot {
+            at: grid.indices(&cells),
             cells,
             obstacles,
             grid,
@@ -370,8 +388,8 @@ impl Robot {
     /// What module `module` has around it.
     #[inline]
     pub fn around(&self, module: usize) -> Around {
-        let c = self.cells[module];
-        let i = self.grid.index(c);
+        let (c, i) = (self.cells[module], self.at[module]);
+        debug_assert_eq!(i, self.grid.index(c), "module {module}'s index");
         if self.obstacles.is_empty() {
             self.grid.around::<false>(i, c.z)
         } else {
@@ -413,7 +431,7 @@ impl Robot {
         if geometric.is_empty() {
             return geometric;
         }
-        let i = self.grid.index(p);
+        let i = self.at[module];
         if !self.rest_linked(i, around) {
             return ActionSet::EMPTY;
         }
@@ -463,8 +481,7 @@ impl Robot {
         if !around.allows(action) {
             return None;
         }
-        let p = self.cells[module];
-        let i = self.grid.index(p);
+        let (p, i) = (self.cells[module], self.at[module]);
         let t = p.offset(action.offset());
         let ti = (i as isize + self.grid.around[bit(action.offset()) as usize]) as usize;
         let below = self.grid.around[bit([0, 0, -1]) as usize];
@@ -479,6 +496,7 @@ impl Robot {
         self.grid.cells[i] = EMPTY;
         self.grid.cells[ti] = MODULE;
         self.cells[module] = t;
+        self.at[module] = ti;
         self.grounded = grounded;
         // The module leaves its cell (its star goes), then enters the
         // target, seeing its old cell empty.
@@ -501,6 +519,7 @@ impl Robot {
         // past MAX_GRID_CELLS the old grid stays (its margin still holds a
         // move's reads for the module that is nearest its edge).
         if let Ok(grid) = Grid::covering(&self.cells, &self.obstacles) {
+            self.at = grid.indices(&self.cells);
             self.grid = grid;
         }
     }
@@ -681,6 +700,7 @@ impl Robot {
     pub fn shuffle_modules<R: rand::Rng + ?Sized>(&mut self, rng: &mut R) {
         use rand::seq::SliceRandom;
         self.cells.shuffle(rng);
+        self.at = self.grid.indices(&self.cells);
     }
 
     /// Checks validity from scratch (tests and assertions).
@@ -826,3 +846,4 @@ mod tests {
         );
     }
 }
+
