@@ -101,9 +101,6 @@ impl Shuffle {
         if let Some(first) = order.first_mut() {
             *first = 0;
         }
-        if self.len <= 1 {
-            return;
-        }
         for chunk in &self.chunks {
             let mut left = below(rng, chunk.below);
             let divided = if chunk.cut { chunk.end } else { chunk.end - 1 };

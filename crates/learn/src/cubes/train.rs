@@ -23,12 +23,7 @@ pub(crate) struct Actor<'a> {
 impl Controller for Actor<'_> {
     #[inline]
     fn choose<R: Rng + ?Sized>(&mut self, turn: &Turn<'_>, rng: &mut R) -> Action {
-        let k = if self.policies.len() == 1 {
-            0
-        } else {
-            turn.module
-        };
-        let policy = &mut self.policies[k];
+        let policy = &mut self.policies[learner(self.policies, turn.module)];
         let (o, mirrored) = policy.canonical(policy.space.observe(turn));
         let a = policy.act(o, self.init, self.learning, rng);
         if mirrored {
@@ -46,24 +41,33 @@ impl Controller for Actor<'_> {
     /// index is fetched two turns ahead and the row one turn ahead.
     #[inline(always)]
     fn next_turns(&mut self, robot: &Robot, next: &[usize]) {
-        let observed = |policies: &[CubePolicy], module: usize| {
-            let policy = &policies[if policies.len() == 1 { 0 } else { module }];
-            policy.canonical(robot.around(module).observation()).0
+        let policies = &*self.policies;
+        let observed = |module: usize| {
+            let k = learner(policies, module);
+            (k, policies[k].canonical(robot.around(module).observation()).0)
         };
         if let Some(&first) = next.first() {
-            let o = match self.ahead {
-                Some((module, o)) if module == first => o,
-                _ => observed(self.policies, first),
+            let (k, o) = match self.ahead {
+                Some((module, o)) if module == first => (learner(policies, first), o),
+                _ => observed(first),
             };
-            let k = if self.policies.len() == 1 { 0 } else { first };
-            self.policies[k].prefetch_row(o);
+            policies[k].prefetch_row(o);
         }
         self.ahead = next.get(1).map(|&second| {
-            let o = observed(self.policies, second);
-            let k = if self.policies.len() == 1 { 0 } else { second };
-            self.policies[k].prefetch_index(o);
+            let (k, o) = observed(second);
+            policies[k].prefetch_index(o);
             (second, o)
         });
+    }
+}
+
+/// The policy module `module` acts by: the one policy, or its own.
+#[inline(always)]
+fn learner(policies: &[CubePolicy], module: usize) -> usize {
+    if policies.len() == 1 {
+        0
+    } else {
+        module
     }
 }
 
