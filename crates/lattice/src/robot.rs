@@ -551,7 +551,11 @@ impl Robot {
     #[inline]
     pub(crate) fn ring_of(&self, module: usize) -> (usize, u8) {
         let i = self.at[module];
-        debug_assert_eq!(i, self.grid.index(self.cells[module]), "module {module}'s index");
+        debug_assert_eq!(
+            i,
+            self.grid.index(self.cells[module]),
+            "module {module}'s index"
+        );
         (i, self.grid.ring(i))
     }
 

@@ -44,7 +44,10 @@ impl Controller for Actor<'_> {
         let policies = &*self.policies;
         let observed = |module: usize| {
             let k = learner(policies, module);
-            (k, policies[k].canonical(robot.around(module).observation()).0)
+            (
+                k,
+                policies[k].canonical(robot.around(module).observation()).0,
+            )
         };
         if let Some(&first) = next.first() {
             let (k, o) = match self.ahead {
