@@ -189,11 +189,18 @@ pub fn others_linked_locally(occ: u32) -> bool {
     if others == 0 {
         return true;
     }
-    let mut reach = others & others.wrapping_neg();
+    fill(others & others.wrapping_neg(), others, grow26) == others
+}
+
+/// The cells of `within` that `seed` reaches through cells of `within`,
+/// a step being `grow` (inlined with it: a move asks twice).
+#[inline(always)]
+fn fill(seed: u32, within: u32, grow: impl Fn(u32) -> u32) -> u32 {
+    let mut reach = seed;
     loop {
-        let next = grow26(reach) & others;
+        let next = reach | (grow(reach) & within);
         if next == reach {
-            return reach == others;
+            return reach;
         }
         reach = next;
     }
@@ -262,14 +269,7 @@ impl Around {
         if faces.count_ones() <= 1 {
             return true;
         }
-        let mut reach = faces & faces.wrapping_neg();
-        loop {
-            let next = reach | (grow(reach) & self.occ);
-            if next == reach {
-                return reach & faces == faces;
-            }
-            reach = next;
-        }
+        fill(faces & faces.wrapping_neg(), self.occ, grow) & faces == faces
     }
 
     /// The 18-bit observation (K4): faces, then edges seen through a face.

@@ -101,6 +101,11 @@ impl Shuffle {
         if let Some(first) = order.first_mut() {
             *first = 0;
         }
+        // No chunks then, so not needed; but without it the 3D turn loop
+        // the shuffle is inlined into ran 2% more instructions (callgrind).
+        if self.len <= 1 {
+            return;
+        }
         for chunk in &self.chunks {
             let mut left = below(rng, chunk.below);
             let divided = if chunk.cut { chunk.end } else { chunk.end - 1 };

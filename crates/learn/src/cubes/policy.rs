@@ -110,6 +110,14 @@ impl RowIndex {
         }
     }
 
+    /// Asks the processor to bring `o`'s entry into the cache (a dense one).
+    #[inline(always)]
+    fn prefetch(&self, o: u32) {
+        if let Some(entry) = self.dense.get(o as usize) {
+            prefetch(entry);
+        }
+    }
+
     fn insert(&mut self, o: u32, row: usize) {
         if o < DENSE {
             if self.dense.is_empty() {
@@ -315,9 +323,7 @@ impl CubePolicy {
     /// cache; changes nothing.
     #[inline(always)]
     pub(crate) fn prefetch_index(&self, o: u32) {
-        if let Some(entry) = self.index.dense.get(o as usize) {
-            prefetch(entry);
-        }
+        self.index.prefetch(o);
     }
 
     /// Draws (canonical) `o`'s action and, when `learning`, counts it.
