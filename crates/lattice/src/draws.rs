@@ -27,17 +27,21 @@ pub fn below<R: Rng + ?Sized>(rng: &mut R, bound: u32) -> u32 {
 /// slice: `rand`'s forward Fisher-Yates, which takes the indices of several
 /// positions from one random number below the product of their ranges,
 /// then divides it by each range in turn. Here where the chunks start is
-/// worked out once, each division is a multiplication by a reciprocal
-/// (exact for 32-bit numbers: Lemire, Kaser and Kurz, "Faster remainder by
-/// direct computation", 2019), and the swaps are done inside out: position
-/// `i` still holds `i` when its swap comes, so the swap is two stores and
-/// the slice needs no filling first.
+/// worked out once, and the swaps are done inside out: position `i` still
+/// holds `i` when its swap comes, so the swap is two stores and the slice
+/// needs no filling first. The divisions in turn are not a chain: what is
+/// left of the number after position `i` is the number divided by the
+/// product of the ranges up to `i` (floors of floors are floors), one
+/// multiplication by that product's reciprocal (exact for 32-bit numbers:
+/// Lemire, Kaser and Kurz, "Faster remainder by direct computation",
+/// 2019), so the positions of a chunk are worked out side by side.
 #[derive(Clone, Debug, Default)]
 pub struct Shuffle {
     len: usize,
     /// The chunks, in order; position 0 draws nothing and is in none.
     chunks: Vec<Chunk>,
-    /// Per position `i`: `ceil(2^64 / (i + 1))`, to divide by its range `i + 1`.
+    /// Per position `i`: `ceil(2^64 / P)`, where `P` is the product of the
+    /// ranges of its chunk's positions up to `i` (`i + 1` is the range of `i`).
     reciprocals: Vec<u64>,
 }
 
@@ -75,9 +79,14 @@ impl Shuffle {
             });
             start = end;
         }
-        let reciprocals = (0..len as u64)
-            .map(|i| (u64::MAX / (i + 1)).wrapping_add(1))
-            .collect();
+        let mut reciprocals = vec![0; len];
+        for chunk in &chunks {
+            let mut product = 1u64;
+            for (i, r) in reciprocals[chunk.start..chunk.end].iter_mut().enumerate() {
+                product *= (chunk.start + i + 1) as u64;
+                *r = (u64::MAX / product).wrapping_add(1);
+            }
+        }
         Shuffle {
             len,
             chunks,
@@ -107,24 +116,30 @@ impl Shuffle {
             return;
         }
         for chunk in &self.chunks {
-            let mut left = below(rng, chunk.below);
+            let drawn = below(rng, chunk.below);
+            // The chunk's indices first, then its swaps: the swaps' reads
+            // and writes then have their addresses from the start.
+            let mut indices = [0u32; MAX_CHUNK];
+            let mut left = drawn;
             let divided = if chunk.cut { chunk.end } else { chunk.end - 1 };
-            for (i, &reciprocal) in self.reciprocals[chunk.start..divided]
-                .iter()
-                .enumerate()
-                .map(|(k, r)| (chunk.start + k, r))
-            {
-                let quotient = ((u128::from(reciprocal) * u128::from(left)) >> 64) as u32;
-                let index = left - quotient * (i as u32 + 1);
+            for (k, &reciprocal) in self.reciprocals[chunk.start..divided].iter().enumerate() {
+                let quotient = ((u128::from(reciprocal) * u128::from(drawn)) >> 64) as u32;
+                indices[k] = left - quotient * ((chunk.start + k) as u32 + 1);
                 left = quotient;
-                swap_in(order, i, index as usize);
             }
             if !chunk.cut {
-                swap_in(order, divided, left as usize);
+                indices[divided - chunk.start] = left;
+            }
+            for (k, &index) in indices[..chunk.end - chunk.start].iter().enumerate() {
+                swap_in(order, chunk.start + k, index as usize);
             }
         }
     }
 }
+
+/// Positions a chunk has at most: 11, those from 1 (ranges 2 to 12,
+/// whose product 12! fits a `u32` and 13! does not).
+const MAX_CHUNK: usize = 11;
 
 /// Position `i`'s swap with `j <= i`, where `i` holds `i`.
 #[inline(always)]
