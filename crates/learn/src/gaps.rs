@@ -33,6 +33,14 @@ impl Counts {
         }
     }
 
+    /// A hint that `o`'s counts will be read soon.
+    #[inline(always)]
+    pub(crate) fn prefetch(&self, o: usize) {
+        if let Some(row) = self.rows.get(o) {
+            crate::prefetch::prefetch(row);
+        }
+    }
+
     #[inline]
     pub fn record(&mut self, o: usize, a: Action) {
         self.rows[o][a.index()] += 1;
@@ -98,9 +106,19 @@ pub fn add_trace<'p>(
         let n = row[9] as f64;
         std::array::from_fn::<f64, 9, _>(|a| row[a] as f64 - p[a] * n)
     };
+    // A row with one allowed action (a support bit set, or no pre-screened
+    // move) is certain: its counts are all on that action, so its trace is
+    // zero (adding it could only turn a parameter of -0 into +0, and none
+    // starts so), and it is left out (two rows of three under
+    // pre-screening).
+    let uncertain = counts
+        .visited()
+        .iter()
+        .copied()
+        .filter(|&o| policy.space.allowed(o).len() > 1);
     match &policy.representation {
         Representation::Tabular => {
-            for &o in counts.visited() {
+            for o in uncertain {
                 let d = d(o);
                 let out: &mut [f64; 9] = (&mut out[o * 9..o * 9 + 9]).try_into().expect("9");
                 for a in 0..9 {
@@ -109,7 +127,7 @@ pub fn add_trace<'p>(
             }
         }
         Representation::LogLinear { masks } => {
-            for &o in counts.visited() {
+            for o in uncertain {
                 let d = d(o);
                 for (m, mask) in masks.iter().enumerate() {
                     if mask.matches(o) {
@@ -425,6 +443,7 @@ impl<const SHARED: bool, const MOORE: bool> Controller for Actor<'_, SHARED, MOO
         } else {
             self.space.observe(turn)
         };
+        self.counts[k].prefetch(o);
         let a = self.caches[k].sample(&self.policies[k], o, rng);
         self.counts[k].record(o, a);
         a

@@ -42,6 +42,7 @@ mod features;
 mod file;
 mod gaps;
 mod policy;
+mod prefetch;
 mod sampling;
 mod schedule;
 mod softmax;

@@ -6,6 +6,7 @@
 use super::masks::cube_masks;
 use crate::config::{Init, LearnConfig, Learner, SupportKind};
 use crate::features::Mask;
+use crate::prefetch::{prefetch, prefetch_bytes};
 use crate::softmax::exp;
 use rand::{Rng, RngExt};
 use rustc_hash::FxHashMap;
@@ -429,31 +430,6 @@ impl CubePolicy {
         let i = self.row(o, 0.0, &mut srmr_lattice::stream(0, 0));
         self.rows[i].theta.copy_from_slice(theta);
     }
-}
-
-/// A hint that `value` will be read soon: each of its cache lines
-/// prefetched (nothing where there is no such instruction).
-#[inline(always)]
-fn prefetch<T>(value: &T) {
-    prefetch_bytes(value, std::mem::size_of::<T>());
-}
-
-/// [`prefetch`] of the first `bytes` of `value`.
-#[inline(always)]
-fn prefetch_bytes<T>(value: &T, bytes: usize) {
-    debug_assert!(bytes <= std::mem::size_of::<T>());
-    #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-        let start = (value as *const T).cast::<i8>();
-        for offset in (0..bytes).step_by(64) {
-            // SAFETY: a prefetch reads nothing and cannot fault; the
-            // address is inside `value`.
-            unsafe { _mm_prefetch::<_MM_HINT_T0>(start.add(offset)) };
-        }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = (value, bytes);
 }
 
 /// The initial parameters' noise: uniform in `[-init_scale, init_scale]`,
