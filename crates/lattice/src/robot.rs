@@ -2,7 +2,7 @@
 //! sections 1 and 3).
 
 use crate::action::{Action, ActionSet, Cell};
-use crate::grid::{Grid, EMPTY, MODULE, SEEN, SEEN_ANY};
+use crate::grid::{Grid, EMPTY, GROUND, MODULE, SEEN, SEEN_ANY};
 use crate::limits::{MAX_GRID_CELLS, MAX_MODULES};
 use crate::neighbourhood::{moves_among, Neighbourhood, EULER, MOVES, RING_LINKS_FACES};
 use crate::observe::{ExtendedObservation, Observation, Support};
@@ -238,22 +238,19 @@ impl Robot {
         let w = self.grid.width as usize;
         let cells = &self.grid.cells;
         let occupied = |j: usize| cells[j] & MODULE != 0;
-        // A module standing on the ground or an obstacle is supported.
-        let grounded = |j: usize| self.grid.solid_at(j - w);
         let mut below = self.at[module] - w;
-        if !occupied(below) {
-            return false;
-        }
+        // One hop: a South neighbour with neither ground, an obstacle nor a
+        // module under it, without branches (the processor could not
+        // predict them). Multi-hop: a South neighbour whose column of
+        // modules ends above no ground or obstacle.
         match protocol {
-            Support::OneHop => !grounded(below) && !occupied(below - w),
+            Support::OneHop => occupied(below) & (cells[below - w] & (MODULE | GROUND) == 0),
             Support::MultiHop => {
+                let neighbour = occupied(below);
                 while occupied(below) {
-                    if grounded(below) {
-                        return false;
-                    }
                     below -= w;
                 }
-                true
+                neighbour & (cells[below] & GROUND == 0)
             }
         }
     }

@@ -64,8 +64,8 @@ impl ObservationSpace {
             turn.observation().index()
         };
         match self.support {
-            Some(protocol) if turn.support_bit(protocol) => base | 1 << self.base_bits(),
-            _ => base,
+            Some(protocol) => base | (turn.support_bit(protocol) as usize) << self.base_bits(),
+            None => base,
         }
     }
 
