@@ -246,11 +246,28 @@ impl Robot {
         match protocol {
             Support::OneHop => occupied(below) & (cells[below - w] & (MODULE | GROUND) == 0),
             Support::MultiHop => {
-                let neighbour = occupied(below);
+                // The column's first cells down from the neighbour read at
+                // once (any under the grid's bottom row as ground), where a
+                // walk down it branched at every cell, unpredictably. Only
+                // a taller column of modules walks on.
+                const READ: usize = 4;
+                let column = &cells[below.saturating_sub((READ - 1) * w)..=below];
+                let (mut modules, mut solid, mut j) = (0u32, 0u32, column.len() - 1);
+                for k in 0..READ {
+                    modules |= u32::from(column[j] & MODULE) << k;
+                    solid |= u32::from(column[j] & GROUND != 0) << k;
+                    j = j.saturating_sub(w);
+                }
+                // The modules the module stands on, and what is under them.
+                let run = modules.trailing_ones() as usize;
+                if run < READ {
+                    return (run > 0) & (solid >> run & 1 == 0);
+                }
+                below -= READ * w;
                 while occupied(below) {
                     below -= w;
                 }
-                neighbour & (cells[below] & GROUND == 0)
+                cells[below] & GROUND == 0
             }
         }
     }

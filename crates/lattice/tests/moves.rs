@@ -596,6 +596,34 @@ fn support_bits_count_an_obstacle_as_ground() {
 }
 
 #[test]
+fn support_bits_of_tall_columns() {
+    // Columns of up to seven, on the ground, hanging from a tower, and on
+    // an obstacle: more modules than the simulator reads at once.
+    for art in [
+        "#o\n##\n##\n##\n##\n##\n##",
+        "o#\n##\n##\n##\n##\n##\n.#",
+        "o#\n##\n##\n.#\n##\n##\n##",
+        "o\n#\n#\n#\n#\n#\nX",
+        "#o.\n##.\n##.\n.#.\n##.\n##.\n.##",
+    ] {
+        let r = robot(art);
+        let m = Model::of(&r);
+        for i in 0..r.len() {
+            assert_eq!(
+                r.support_bit(i, Support::OneHop),
+                m.support_one_hop(i),
+                "{art}"
+            );
+            assert_eq!(
+                r.support_bit(i, Support::MultiHop),
+                m.support_multi_hop(i),
+                "{art}"
+            );
+        }
+    }
+}
+
+#[test]
 fn invalid_worlds_are_refused() {
     let (cells, _) = world("o#");
     assert_eq!(
