@@ -18,7 +18,8 @@ use srmr_lattice::{
 pub struct Counts {
     /// Per observation: `C(o, a)` for the 9 actions, then `N(o)`.
     rows: Vec<[u32; 10]>,
-    /// Bit `o % 64` of word `o / 64`: `o` met this episode.
+    /// Bit `o % 64` of word `o / 64`: `o` met this episode since the last
+    /// `tally`.
     met: Vec<u64>,
     /// The observations met, in increasing order (after `tally`).
     visited: Vec<usize>,
@@ -49,27 +50,39 @@ impl Counts {
 
     /// Lists the observations met and sums their counts into `N(o)`.
     pub fn tally(&mut self) {
-        self.visited.clear();
-        for (w, &word) in self.met.iter().enumerate() {
-            let mut bits = word;
+        let again = !self.visited.is_empty();
+        for (w, word) in self.met.iter_mut().enumerate() {
+            // Taken, so that `clear` zeroes the rows listed without a scan
+            // of the bits, whose loop's end the processor could not predict.
+            let mut bits = std::mem::take(word);
             while bits != 0 {
-                let o = w * 64 + bits.trailing_zeros() as usize;
-                let row = &mut self.rows[o];
-                row[9] = row[..9].iter().sum();
-                self.visited.push(o);
+                self.visited.push(w * 64 + bits.trailing_zeros() as usize);
                 bits &= bits - 1;
             }
+        }
+        if again {
+            // A second tally without a clear between.
+            self.visited.sort_unstable();
+            self.visited.dedup();
+        }
+        for &o in &self.visited {
+            let row = &mut self.rows[o];
+            row[9] = row[..9].iter().sum();
         }
     }
 
     pub fn clear(&mut self) {
+        for &o in &self.visited {
+            self.rows[o] = [0; 10];
+        }
+        self.visited.clear();
+        // Met since the last tally.
         for (w, word) in self.met.iter_mut().enumerate() {
             while *word != 0 {
                 self.rows[w * 64 + word.trailing_zeros() as usize] = [0; 10];
                 *word &= *word - 1;
             }
         }
-        self.visited.clear();
     }
 
     /// Observations met this episode, in increasing order (after `tally`).
@@ -474,6 +487,29 @@ mod tests {
     use crate::config::{LearnConfig, Learner, Mode, ObservationKind, SupportKind};
     use crate::trial::initial_policy;
     use srmr_lattice::stream;
+
+    /// Counts are right and cleared whatever the order of records, tallies
+    /// and clears.
+    #[test]
+    fn counts_tally_and_clear_in_any_order() {
+        let mut counts = Counts::new(256);
+        counts.record(70, Action::N);
+        counts.record(3, Action::E);
+        counts.tally();
+        assert_eq!(counts.visited(), [3, 70]);
+        // Met again, and a new one, then tallied again.
+        counts.record(70, Action::N);
+        counts.record(200, Action::S);
+        counts.tally();
+        assert_eq!(counts.visited(), [3, 70, 200]);
+        assert_eq!((counts.n(70), counts.c(70, Action::N)), (2, 2));
+        // Recorded after the tally, then cleared.
+        counts.record(9, Action::W);
+        counts.clear();
+        counts.tally();
+        assert!(counts.visited().is_empty());
+        assert!((0..256).all(|o| Action::ALL.iter().all(|&a| counts.c(o, a) == 0)));
+    }
 
     /// Keeping probabilities across episodes, and computing changed rows
     /// side by side, must not change learning: against a learner that
