@@ -317,9 +317,8 @@ impl Around {
 pub fn seen(observation: u32) -> Around {
     let mut occ = 0;
     for k in 0..18 {
-        if observation >> k & 1 != 0 {
-            occ |= 1 << bit(crate::action::OFFSETS[k + 1]);
-        }
+        // Without a branch a bit, which the processor could not predict.
+        occ |= (observation >> k & 1) << bit(crate::action::OFFSETS[k + 1]);
     }
     Around { occ, solid: 0 }
 }

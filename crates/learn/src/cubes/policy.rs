@@ -506,11 +506,11 @@ fn boltzmann_portable(
 ) {
     // Plain loops: the vectorizer sees through them (the closures of
     // `array::from_fn` might not be inlined across target features).
+    // A select, not a branch: which actions are allowed is no pattern
+    // the processor could predict.
     let mut max = f64::NEG_INFINITY;
     for (a, &t) in theta.iter().enumerate() {
-        if allowed >> a & 1 != 0 {
-            max = max.max(t);
-        }
+        max = max.max(if allowed >> a & 1 != 0 { t } else { f64::NEG_INFINITY });
     }
     // Every exponential first (so that they vectorize), then the masked out.
     let mut x = [0.0; LANES];
