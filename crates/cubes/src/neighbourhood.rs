@@ -52,6 +52,34 @@ const CONVEX: [(u32, u32, u32); 12] = {
     table
 };
 
+/// Per action, the slide or convex rule as masks: the cells that must be
+/// free, and four clauses of which one must hold (its first mask's cells
+/// modules, its second's free). The clauses a rule does not need ask for
+/// every cell, and so does NOP's every one: they never hold.
+const RULES: [(u32, [(u32, u32); 4]); 19] = {
+    const NEVER: (u32, u32) = (u32::MAX, 0);
+    let mut table = [(0, [NEVER; 4]); 19];
+    let mut k = 0;
+    while k < 6 {
+        let (d, supports) = SLIDES[k];
+        table[1 + k].0 = 1 << d;
+        let mut i = 0;
+        while i < 4 {
+            let (e, ed) = supports[i];
+            table[1 + k].1[i] = (1 << e | 1 << ed, 0);
+            i += 1;
+        }
+        k += 1;
+    }
+    let mut j = 0;
+    while j < 12 {
+        let (t, d, e) = CONVEX[j];
+        table[7 + j] = (1 << t, [(1 << e, 1 << d), (1 << d, 1 << e), NEVER, NEVER]);
+        j += 1;
+    }
+    table
+};
+
 /// The six face cells' bits.
 pub const FACE_MASK: u32 = {
     let mut m = 0;
@@ -246,18 +274,15 @@ impl Around {
     /// rule [`Around::geometric`] would test for it.
     #[inline]
     pub fn allows(self, action: Action) -> bool {
-        let k = action.index();
-        match k {
-            0 => false,
-            1..=6 => {
-                let (d, supports) = SLIDES[k - 1];
-                self.free(d) && supports.iter().any(|&(e, ed)| self.m(e) && self.m(ed))
-            }
-            _ => {
-                let (t, d, e) = CONVEX[k - 7];
-                self.free(t) && (self.m(e) && self.free(d) || self.m(d) && self.free(e))
-            }
+        // By masks, without branches: which rule a turn's action needs is
+        // no pattern the processor could predict.
+        let (cells, clauses) = RULES[action.index()];
+        let free = !(self.occ | self.solid);
+        let mut any = false;
+        for (modules, empty) in clauses {
+            any |= (self.occ & modules == modules) & (free & empty == empty);
         }
+        (free & cells == cells) & any
     }
 
     /// Whether the module's face neighbours are linked to each other
@@ -340,6 +365,24 @@ pub fn prescreened(observation: u32) -> ActionSet {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_rule_allows_what_the_geometric_moves_hold() {
+        let mut rng = srmr_lattice::stream(8, 0);
+        for _ in 0..20_000 {
+            use rand::RngExt;
+            let occ = rng.random::<u32>() & AROUND;
+            let around = Around {
+                occ,
+                solid: rng.random::<u32>() & AROUND & !occ,
+            };
+            let geometric = around.geometric();
+            for k in 0..Action::COUNT {
+                let a = Action::from_index(k).expect("an action");
+                assert_eq!(around.allows(a), geometric.contains(a), "{around:?} {a:?}");
+            }
+        }
+    }
 
     #[test]
     fn euler_tables_count_squares_and_blocks() {

@@ -510,7 +510,11 @@ fn boltzmann_portable(
     // the processor could predict.
     let mut max = f64::NEG_INFINITY;
     for (a, &t) in theta.iter().enumerate() {
-        max = max.max(if allowed >> a & 1 != 0 { t } else { f64::NEG_INFINITY });
+        max = max.max(if allowed >> a & 1 != 0 {
+            t
+        } else {
+            f64::NEG_INFINITY
+        });
     }
     // Every exponential first (so that they vectorize), then the masked out.
     let mut x = [0.0; LANES];
