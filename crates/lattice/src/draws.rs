@@ -115,33 +115,34 @@ impl Shuffle {
         if self.len <= 1 {
             return;
         }
+        // Every position's index first, where its swap will go, then the
+        // swaps in one pass: their reads and writes have their addresses
+        // from the start (done chunk by chunk, a swap waited on its
+        // chunk's divisions, and the next chunk's on its swaps).
         for chunk in &self.chunks {
             let drawn = below(rng, chunk.below);
-            // The chunk's indices first, then its swaps: the swaps' reads
-            // and writes then have their addresses from the start.
-            let mut indices = [0u32; MAX_CHUNK];
             let mut left = drawn;
             let divided = if chunk.cut { chunk.end } else { chunk.end - 1 };
-            for (k, &reciprocal) in self.reciprocals[chunk.start..divided].iter().enumerate() {
+            for (i, &reciprocal) in
+                (chunk.start..divided).zip(&self.reciprocals[chunk.start..divided])
+            {
                 let quotient = ((u128::from(reciprocal) * u128::from(drawn)) >> 64) as u32;
-                indices[k] = left - quotient * ((chunk.start + k) as u32 + 1);
+                order[i] = (left - quotient * (i as u32 + 1)) as usize;
                 left = quotient;
             }
             if !chunk.cut {
-                indices[divided - chunk.start] = left;
+                order[divided] = left as usize;
             }
-            for (k, &index) in indices[..chunk.end - chunk.start].iter().enumerate() {
-                swap_in(order, chunk.start + k, index as usize);
-            }
+        }
+        for i in 1..self.len {
+            let j = order[i];
+            swap_in(order, i, j);
         }
     }
 }
 
-/// Positions a chunk has at most: 11, those from 1 (ranges 2 to 12,
-/// whose product 12! fits a `u32` and 13! does not).
-const MAX_CHUNK: usize = 11;
-
-/// Position `i`'s swap with `j <= i`, where `i` holds `i`.
+/// Position `i`'s swap with `j <= i`, where `i` holds `i` (or its index,
+/// read already).
 #[inline(always)]
 fn swap_in(order: &mut [usize], i: usize, j: usize) {
     order[i] = order[j];
