@@ -101,10 +101,28 @@ impl Counts {
     }
 }
 
+/// The observations met whose rows the trace changes: not those with one
+/// allowed action (a support bit set, or no pre-screened move), which are
+/// certain: their counts are all on that action, so their trace is zero
+/// (adding it could only turn a parameter of -0 into +0, and none starts
+/// so), and their probabilities stay as they are (two rows of three under
+/// pre-screening).
+fn uncertain<'a>(
+    counts: &'a Counts,
+    space: &'a ObservationSpace,
+) -> impl Iterator<Item = usize> + 'a {
+    counts
+        .visited()
+        .iter()
+        .copied()
+        .filter(|&o| space.allowed(o).len() > 1)
+}
+
 /// Adds `scale` times the GAPS trace of an episode to `out` (shaped like
 /// the policy's `theta`). Tabular: `C(o,a) - pi(o,a) N(o)` (the paper folds
 /// beta into alpha). Log-linear: `Lambda_{m,b} = beta * sum_o mask_m(o)
 /// (C(o,b) - N(o) pi(b|o))`. `probs(o)` is `pi(. | o)` as the episode used it.
+/// Rows with one allowed action are skipped: their trace is zero.
 pub fn add_trace<'p>(
     policy: &Policy,
     probs: impl Fn(usize) -> &'p [f64; 9],
@@ -119,16 +137,7 @@ pub fn add_trace<'p>(
         let n = row[9] as f64;
         std::array::from_fn::<f64, 9, _>(|a| row[a] as f64 - p[a] * n)
     };
-    // A row with one allowed action (a support bit set, or no pre-screened
-    // move) is certain: its counts are all on that action, so its trace is
-    // zero (adding it could only turn a parameter of -0 into +0, and none
-    // starts so), and it is left out (two rows of three under
-    // pre-screening).
-    let uncertain = counts
-        .visited()
-        .iter()
-        .copied()
-        .filter(|&o| policy.space.allowed(o).len() > 1);
+    let uncertain = uncertain(counts, &policy.space);
     match &policy.representation {
         Representation::Tabular => {
             for o in uncertain {
@@ -409,15 +418,7 @@ impl Gaps {
                 // A feature's parameters reach every observation it matches.
                 cache.invalidate();
             }
-            // A row with one allowed action (a support bit set, or no
-            // pre-screened move) is certain: its counts are all on that
-            // action, so the trace adds zero to it and its row stays as it
-            // is, uncomputed (two rows of three under pre-screening).
-            counts
-                .visited()
-                .iter()
-                .filter(|&&o| policy.space.allowed(o).len() > 1)
-                .for_each(|&o| cache.forget(o));
+            uncertain(counts, &policy.space).for_each(|o| cache.forget(o));
         }
     }
 
