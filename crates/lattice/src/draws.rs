@@ -27,14 +27,14 @@ pub fn below<R: Rng + ?Sized>(rng: &mut R, bound: u32) -> u32 {
 /// slice: `rand`'s forward Fisher-Yates, which takes the indices of several
 /// positions from one random number below the product of their ranges,
 /// then divides it by each range in turn. Here where the chunks start is
-/// worked out once, and the swaps are done inside out: position `i` still
-/// holds `i` when its swap comes, so the swap is two stores and the slice
-/// needs no filling first. The divisions in turn are not a chain: what is
+/// worked out once, and the divisions in turn are not a chain: what is
 /// left of the number after position `i` is the number divided by the
 /// product of the ranges up to `i` (floors of floors are floors), one
 /// multiplication by that product's reciprocal (exact for 32-bit numbers:
 /// Lemire, Kaser and Kurz, "Faster remainder by direct computation",
-/// 2019), so the positions of a chunk are worked out side by side.
+/// 2019). Every position's index is written into the slice first, then the
+/// swaps are done inside out: position `i` holds its own index when its
+/// swap comes, so the swap is two stores and the slice needs no filling.
 #[derive(Clone, Debug, Default)]
 pub struct Shuffle {
     len: usize,
@@ -135,18 +135,12 @@ impl Shuffle {
             }
         }
         for i in 1..self.len {
+            // Position `i`'s swap with its index `j <= i`.
             let j = order[i];
-            swap_in(order, i, j);
+            order[i] = order[j];
+            order[j] = i;
         }
     }
-}
-
-/// Position `i`'s swap with `j <= i`, where `i` holds `i` (or its index,
-/// read already).
-#[inline(always)]
-fn swap_in(order: &mut [usize], i: usize, j: usize) {
-    order[i] = order[j];
-    order[j] = i;
 }
 
 /// `(m (m + 1) ... (m + count - 1), count)`, the longest such product that

@@ -6,6 +6,7 @@ use super::policy::{init_noise, CubePolicy};
 use super::task::{cube_rewards, cube_task};
 use super::td::train_td;
 use crate::config::{LearnConfig, Learner, Mode};
+use crate::policy::policy_for;
 use rand::Rng;
 use srmr_cubes::{Action, Controller, Episode, Robot, Turn};
 
@@ -23,7 +24,7 @@ pub(crate) struct Actor<'a> {
 impl Controller for Actor<'_> {
     #[inline]
     fn choose<R: Rng + ?Sized>(&mut self, turn: &Turn<'_>, rng: &mut R) -> Action {
-        let policy = &mut self.policies[learner(self.policies, turn.module)];
+        let policy = &mut self.policies[policy_for(self.policies.len(), turn.module)];
         let (o, mirrored) = policy.canonical(policy.space.observe(turn));
         let a = policy.act(o, self.init, self.learning, rng);
         if mirrored {
@@ -43,7 +44,7 @@ impl Controller for Actor<'_> {
     fn next_turns(&mut self, robot: &Robot, next: &[usize]) {
         let policies = &*self.policies;
         let observed = |module: usize| {
-            let k = learner(policies, module);
+            let k = policy_for(policies.len(), module);
             (
                 k,
                 policies[k].canonical(robot.around(module).observation()).0,
@@ -51,7 +52,7 @@ impl Controller for Actor<'_> {
         };
         if let Some(&first) = next.first() {
             let (k, o) = match self.ahead {
-                Some((module, o)) if module == first => (learner(policies, first), o),
+                Some((module, o)) if module == first => (policy_for(policies.len(), first), o),
                 _ => observed(first),
             };
             policies[k].prefetch_row(o);
@@ -61,16 +62,6 @@ impl Controller for Actor<'_> {
             policies[k].prefetch_index(o);
             (second, o)
         });
-    }
-}
-
-/// The policy module `module` acts by: the one policy, or its own.
-#[inline(always)]
-fn learner(policies: &[CubePolicy], module: usize) -> usize {
-    if policies.len() == 1 {
-        0
-    } else {
-        module
     }
 }
 
