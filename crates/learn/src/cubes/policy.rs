@@ -474,13 +474,33 @@ pub(crate) fn boltzmann_into(
     cum: &mut [f64; A - 1],
 ) {
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the processor has AVX2.
-        return unsafe { boltzmann_avx2(theta, beta, allowed, p, cum) };
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the processor has AVX-512F.
+            return unsafe { boltzmann_avx512(theta, beta, allowed, p, cum) };
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2.
+            return unsafe { boltzmann_avx2(theta, beta, allowed, p, cum) };
+        }
     }
-    boltzmann_portable(theta, beta, allowed, p, cum)
+    boltzmann_portable::<20>(theta, beta, allowed, p, cum)
 }
 
+/// The actions padded to three vectors of eight lanes.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn boltzmann_avx512(
+    theta: &[f64; A],
+    beta: f64,
+    allowed: u32,
+    p: &mut [f64; A],
+    cum: &mut [f64; A - 1],
+) {
+    boltzmann_portable::<24>(theta, beta, allowed, p, cum)
+}
+
+/// The actions padded to five vectors of four lanes.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 unsafe fn boltzmann_avx2(
@@ -490,14 +510,13 @@ unsafe fn boltzmann_avx2(
     p: &mut [f64; A],
     cum: &mut [f64; A - 1],
 ) {
-    boltzmann_portable(theta, beta, allowed, p, cum)
+    boltzmann_portable::<20>(theta, beta, allowed, p, cum)
 }
 
-/// The actions padded to five vectors of four lanes.
-const LANES: usize = 20;
-
+/// [`boltzmann_into`] with the actions padded to `LANES` (whole vectors),
+/// the padding's exponentials computed and dropped.
 #[inline(always)]
-fn boltzmann_portable(
+fn boltzmann_portable<const LANES: usize>(
     theta: &[f64; A],
     beta: f64,
     allowed: u32,
@@ -508,14 +527,26 @@ fn boltzmann_portable(
     // `array::from_fn` might not be inlined across target features).
     // A select, not a branch: which actions are allowed is no pattern
     // the processor could predict.
-    let mut max = f64::NEG_INFINITY;
+    let mut allowed_theta = [f64::NEG_INFINITY; LANES];
     for (a, &t) in theta.iter().enumerate() {
-        max = max.max(if allowed >> a & 1 != 0 {
+        allowed_theta[a] = if allowed >> a & 1 != 0 {
             t
         } else {
             f64::NEG_INFINITY
-        });
+        };
     }
+    // The largest by four running maxima, then a tree: not a chain of 19
+    // comparisons, each waiting on the last. The same value as in any
+    // order (no NaNs; only the sign of a zero maximum could differ, and
+    // e^(±0) is 1 either way).
+    let larger = |a: f64, b: f64| if a > b { a } else { b };
+    let mut four = [f64::NEG_INFINITY; 4];
+    for chunk in allowed_theta.chunks_exact(4) {
+        for j in 0..4 {
+            four[j] = larger(chunk[j], four[j]);
+        }
+    }
+    let max = larger(larger(four[0], four[1]), larger(four[2], four[3]));
     // Every exponential first (so that they vectorize), then the masked out.
     let mut x = [0.0; LANES];
     for a in 0..A {
@@ -601,14 +632,21 @@ mod tests {
             let theta: [f64; A] = std::array::from_fn(|_| rng.random_range(-wide..wide));
             let allowed = 1 | i.wrapping_mul(2_654_435_761) & ALL;
             let mut want = ([0.0; A], [0.0; A - 1]);
-            boltzmann_portable(&theta, 1.5, allowed, &mut want.0, &mut want.1);
+            boltzmann_portable::<20>(&theta, 1.5, allowed, &mut want.0, &mut want.1);
             assert_eq!(boltzmann(&theta, 1.5, allowed), want);
             #[cfg(target_arch = "x86_64")]
-            if std::arch::is_x86_feature_detected!("avx2") {
+            {
                 let mut got = ([0.0; A], [0.0; A - 1]);
-                // SAFETY: checked just above.
-                unsafe { boltzmann_avx2(&theta, 1.5, allowed, &mut got.0, &mut got.1) };
-                assert_eq!(got, want);
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: checked just above.
+                    unsafe { boltzmann_avx2(&theta, 1.5, allowed, &mut got.0, &mut got.1) };
+                    assert_eq!(got, want);
+                }
+                if std::arch::is_x86_feature_detected!("avx512f") {
+                    // SAFETY: checked just above.
+                    unsafe { boltzmann_avx512(&theta, 1.5, allowed, &mut got.0, &mut got.1) };
+                    assert_eq!(got, want);
+                }
             }
             let p = want.0;
             assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-12);
