@@ -173,7 +173,7 @@ impl Session {
     /// The actions `module`'s mask marks legal now; NOP always.
     pub fn mask(&mut self, module: usize) -> ActionSet {
         match self.config.mask {
-            MaskKind::Executable => self.robot.executable_mut(module).with(Action::Nop),
+            MaskKind::Executable => self.robot.executable(module).with(Action::Nop),
             MaskKind::Allowed => self.config.space.allowed(self.observe(module)),
         }
     }

@@ -14,11 +14,9 @@ pub(crate) const EMPTY: u8 = 0;
 pub(crate) const MODULE: u8 = 1;
 /// Ground (`y < 0`) or an obstacle: blocks moves, is no substrate.
 pub(crate) const GROUND: u8 = 2;
-/// Marks a module that connectivity search `s` (of at most four run side
-/// by side) has reached: bit `SEEN << s`; cleared when the search ends.
-pub(crate) const SEEN: u8 = 4;
-/// Every search's mark.
-pub(crate) const SEEN_ANY: u8 = SEEN * 0b1111;
+/// A cell on the grid's edge (never a module: the margin is free), where a
+/// search among cells without a module knows it has reached the outside.
+pub(crate) const EDGE: u8 = 4;
 
 /// Rows of ground stored below `y = 0`.
 const GROUND_ROWS: i32 = 3;
@@ -97,6 +95,14 @@ impl Grid {
                 let i = grid.index(c);
                 grid.cells[i] = GROUND;
             }
+        }
+        let (w, n) = (width as usize, grid.cells.len());
+        for i in (0..w)
+            .chain(n - w..n)
+            .chain((w..n - w).step_by(w))
+            .chain((2 * w - 1..n - w).step_by(w))
+        {
+            grid.cells[i] |= EDGE;
         }
         for &c in modules {
             let i = grid.index(c);

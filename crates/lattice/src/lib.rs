@@ -50,6 +50,7 @@ mod input;
 pub mod limits;
 mod neighbourhood;
 mod observe;
+mod regions;
 mod robot;
 mod shape;
 mod task;

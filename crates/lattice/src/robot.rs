@@ -2,10 +2,11 @@
 //! sections 1 and 3).
 
 use crate::action::{Action, ActionSet, Cell};
-use crate::grid::{Grid, EMPTY, GROUND, MODULE, SEEN, SEEN_ANY};
+use crate::grid::{Grid, EMPTY, GROUND, MODULE};
 use crate::limits::{MAX_GRID_CELLS, MAX_MODULES};
 use crate::neighbourhood::{moves_among, Neighbourhood, EULER, MOVES, RING_LINKS_FACES};
 use crate::observe::{ExtendedObservation, Observation, Support};
+use crate::regions::Regions;
 use std::collections::{HashSet, VecDeque};
 use std::sync::Arc;
 use thiserror::Error;
@@ -66,19 +67,12 @@ pub struct Robot {
     /// Whether there are obstacles: the flat world takes the paper's
     /// tables, with the ground only below `y = 0`.
     solid: bool,
-    search: Search,
     outgrown: bool,
     /// The Euler number of the modules (see [`EULER`]), kept up to date by
     /// every move: 1 when the robot has no hole.
     euler: i64,
-}
-
-/// Scratch space for the connectivity searches that the local test cannot
-/// settle: per face neighbour, the modules its search reached, in the
-/// order they were visited.
-#[derive(Clone, Debug, Default)]
-struct Search {
-    queues: [Vec<usize>; 4],
+    /// The outside and the holes, labelled once the robot has a hole.
+    regions: Regions,
 }
 
 impl Robot {
@@ -110,7 +104,7 @@ impl Robot {
         let grounded = cells.iter().filter(|&&c| grounded(c, &obstacles)).count();
         let euler = euler_number(&cells);
         Ok(Robot {
-            search: Search::default(),
+            regions: Regions::of(&grid.cells, grid.width as usize, euler),
             at: grid.indices(&cells),
             cells,
             grid,
@@ -274,25 +268,7 @@ impl Robot {
 
     /// The moves the simulator would execute for this module now (never NOP).
     pub fn executable(&self, module: usize) -> ActionSet {
-        self.executable_given(module, |i, ring| {
-            if self.euler == 1 {
-                return true;
-            }
-            !links_faces(&self.grid.cells, self.grid.width as usize, i, ring)
-        })
-    }
-
-    /// [`Robot::executable`], searching with marks in the grid (cleared
-    /// after) instead of a set: the same moves, several times faster, for
-    /// callers that hold the robot mutably (the environments' masks).
-    pub fn executable_mut(&mut self, module: usize) -> ActionSet {
-        let (p, i) = (self.cells[module], self.at[module]);
-        let ring = self.grid.ring(i);
-        let geometric = self.geometric(self.solid, p, i, ring);
-        if geometric.is_empty() || !RING_LINKS_FACES[ring as usize] && self.is_cut(i, ring) {
-            return ActionSet::EMPTY;
-        }
-        self.grounded_moves(p, i, geometric)
+        self.executable_given(module, |i, ring| self.is_cut(i, ring))
     }
 
     /// [`Robot::executable`] for every module at once, in O(n): the cut
@@ -432,9 +408,22 @@ impl Robot {
         let t = p.offset(action.offset());
         self.grid.cells[i] = EMPTY;
         let ti = self.grid.index(t);
-        self.euler +=
-            i64::from(EULER[self.grid.ring(ti) as usize]) - i64::from(EULER[ring as usize]);
+        let filled = EULER[self.grid.ring(ti) as usize];
+        let before = self.euler;
+        self.euler += i64::from(filled) - i64::from(EULER[ring as usize]);
+        let holes = before != 1 || self.euler != 1;
+        let w = self.grid.width as usize;
+        if holes {
+            self.regions.vacate(&self.grid.cells, w, i);
+        } else {
+            self.regions.outside(i);
+        }
         self.grid.cells[ti] = MODULE;
+        if holes {
+            // The robot stays connected, so `-filled` holes are new.
+            self.regions
+                .fill(&self.grid.cells, w, ti, -i64::from(filled));
+        }
         self.cells[module] = t;
         self.at[module] = ti;
         self.grounded = self.grounded + self.on_ground(SOLID, t, ti) - self.on_ground(SOLID, p, i);
@@ -454,6 +443,7 @@ impl Robot {
         match Grid::covering(&self.cells, &self.obstacles) {
             Ok(grid) => {
                 self.at = grid.indices(&self.cells);
+                self.regions = Regions::of(&grid.cells, grid.width as usize, self.euler);
                 self.grid = grid;
                 true
             }
@@ -468,6 +458,7 @@ impl Robot {
                 self.at[module] = i;
                 self.grounded = self.grounded + self.on_ground(self.solid, p, i)
                     - self.on_ground(self.solid, t, ti);
+                self.regions = Regions::of(&self.grid.cells, self.grid.width as usize, self.euler);
                 self.outgrown = true;
                 false
             }
@@ -477,88 +468,19 @@ impl Robot {
     /// Whether the module at grid index `i`, whose `ring` leaves face
     /// neighbours apart, holds the robot together. Linked around the
     /// module, they would close a loop of modules through it with an empty
-    /// ring cell inside: a hole. So a robot without holes needs no search.
+    /// ring cell inside: a hole. So a robot without holes needs no search,
+    /// and one with holes reads the answer from the regions around the
+    /// module ([`Regions::splits`]).
     #[inline]
-    fn is_cut(&mut self, i: usize, ring: u8) -> bool {
-        let hole_free = self.euler == 1;
-        debug_assert!(
-            !hole_free || !self.links_faces(i, ring),
-            "a hole-free robot's ring settles connectivity"
-        );
-        hole_free || !self.links_faces(i, ring)
-    }
-
-    /// Whether the face neighbours of the module at grid index `i` stay
-    /// linked without it ([`links_faces`]'s answer), by one breadth-first
-    /// search from each, taking turns a module at a time, with the marks in
-    /// the grid. Searches that meet join; the answer is yes once all have
-    /// joined, and no as soon as the searches of one group have run out of
-    /// modules: that group's side is cut off. So a cut costs a few times
-    /// its smaller side, where one search from one neighbour might have had
-    /// to exhaust the larger. Out of line: rare in robots without holes.
-    #[inline(never)]
-    fn links_faces(&mut self, i: usize, ring: u8) -> bool {
+    fn is_cut(&self, i: usize, ring: u8) -> bool {
         let w = self.grid.width as usize;
-        let cells = &mut self.grid.cells;
-        let queues = &mut self.search.queues;
-        let (faces, k) = face_neighbours(w, i, ring);
-        if k <= 1 {
-            return true;
-        }
-        // The mover is not part of the rest.
-        cells[i] = EMPTY;
-        let mut group = [0, 1, 2, 3];
-        let mut head = [0usize; 4];
-        for s in 0..k {
-            cells[faces[s]] |= SEEN << s;
-            queues[s].clear();
-            queues[s].push(faces[s]);
-        }
-        let mut groups = k;
-        let linked = 'search: loop {
-            for s in 0..k {
-                let Some(&j) = queues[s].get(head[s]) else {
-                    continue;
-                };
-                head[s] += 1;
-                for n in [j + w, j + 1, j - w, j - 1] {
-                    let v = cells[n];
-                    if v & MODULE == 0 {
-                        continue;
-                    }
-                    let seen = v & SEEN_ANY;
-                    if seen == 0 {
-                        cells[n] = v | SEEN << s;
-                        queues[s].push(n);
-                        continue;
-                    }
-                    for r in 0..k {
-                        if seen & SEEN << r != 0 && group[r] != group[s] {
-                            let (from, to) = (group[r], group[s]);
-                            group
-                                .iter_mut()
-                                .filter(|g| **g == from)
-                                .for_each(|g| *g = to);
-                            groups -= 1;
-                            if groups == 1 {
-                                break 'search true;
-                            }
-                        }
-                    }
-                }
-                let done = |r: usize| head[r] == queues[r].len();
-                if done(s) && (0..k).all(|r| group[r] != group[s] || done(r)) {
-                    break 'search false;
-                }
-            }
-        };
-        for queue in &queues[..k] {
-            for &c in queue {
-                cells[c] &= !SEEN_ANY;
-            }
-        }
-        cells[i] = MODULE;
-        linked
+        let cut = self.euler == 1 || self.regions.splits(i, w, ring);
+        debug_assert_eq!(
+            cut,
+            !links_faces(&self.grid.cells, w, i, ring),
+            "the regions settle connectivity"
+        );
+        cut
     }
 
     /// Grid index and ring of a module, for the episode loop.
@@ -659,9 +581,9 @@ fn face_neighbours(w: usize, i: usize, ring: u8) -> ([usize; 4], usize) {
 /// Whether the occupied face cells around grid index `i` (in a grid `w`
 /// cells wide) stay connected to each other without the module at `i`
 /// (then the rest of the robot does too, since every path to the module
-/// went through one of them), for queries that may not change the robot:
-/// breadth first over modules from one face neighbour, marks in a set,
-/// stopping as soon as every other one is reached.
+/// went through one of them): breadth first over modules from one face
+/// neighbour, marks in a set, stopping as soon as every other one is
+/// reached. What debug builds check the regions' answer against.
 fn links_faces(cells: &[u8], w: usize, i: usize, ring: u8) -> bool {
     let (found, count) = face_neighbours(w, i, ring);
     let faces = &found[..count];
@@ -821,20 +743,31 @@ mod tests {
         use rand::RngExt;
         let ring = hole_ring();
         let mut holes_seen = 0;
-        for (start, seed) in [
-            (ring, 1),
-            (block_cells(15), 2),
-            (block_cells(30), 3),
-            (block_cells(100), 4),
+        // Obstacles: a wall to the West, a pillar to the East, a floating block.
+        let obstacles: Vec<Cell> = [(-2, 0), (-2, 1), (-2, 2), (9, 0), (9, 1), (4, 7), (5, 7)]
+            .map(|(x, y)| Cell::new(x, y))
+            .to_vec();
+        for (start, obstacles, seed) in [
+            (ring, vec![], 1),
+            (block_cells(15), vec![], 2),
+            (block_cells(30), vec![], 3),
+            (block_cells(100), vec![], 4),
+            (block_cells(30), obstacles, 5),
         ] {
-            let mut robot = Robot::new(start).unwrap();
+            let mut robot = Robot::with_obstacles(start, obstacles).unwrap();
             let mut rng = crate::stream(seed, 0);
-            for _ in 0..20_000 {
+            for step in 0..20_000 {
                 let module = rng.random_range(0..robot.len());
                 let action = Action::ALL[rng.random_range(0..9)];
                 let allowed = robot.executable(module).contains(action);
+                let euler = robot.euler;
                 assert_eq!(robot.try_move(module, action).is_some(), allowed);
                 assert_eq!(robot.euler, euler_number(robot.cells()));
+                // The regions after every change of holes, and now and then.
+                if robot.euler != euler || step % 256 == 0 {
+                    let w = robot.grid.width as usize;
+                    assert!(robot.regions.agree_with_scratch(&robot.grid.cells, w));
+                }
                 holes_seen += (robot.euler < 1) as u32;
             }
             assert!(robot.is_valid());
