@@ -7,12 +7,17 @@ each turn.
 """
 
 import argparse
+import os
 import random
 import time
 
-import numpy as np
+# One core means one: NumPy's OpenBLAS threads would otherwise spin beside
+# the environment and take its time.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import srmr
+import numpy as np  # noqa: E402
+
+import srmr  # noqa: E402
 
 
 def vec(seconds, envs=1024, **config):

@@ -348,19 +348,64 @@ stepping!(CubeSession);
 /// A uniformly random legal action of a mask row (NOP if none): the `k`-th
 /// of its legal actions, `k` drawn below their number.
 fn pick(row: &[u8], rng: &mut SimRng) -> u8 {
-    let mut legal = row
-        .iter()
-        .enumerate()
-        .fold(0u32, |bits, (a, &v)| bits | ((v != 0) as u32) << a);
+    let legal = legal_bits(row);
     let count = legal.count_ones() as usize;
     if count == 0 {
         return 0;
     }
-    for _ in 0..rng.random_range(0..count) {
-        legal &= legal - 1;
-    }
-    legal.trailing_zeros() as u8
+    nth_bit(legal, rng.random_range(0..count))
 }
+
+/// Bit `a` set where byte `a` of a mask row (at most 32 bytes) is not zero:
+/// eight bytes at a time, each byte's high bit set when it is not zero,
+/// then the eight gathered by a multiplication (no two partial products
+/// meet), where a byte at a time was a test and a shift each.
+fn legal_bits(row: &[u8]) -> u32 {
+    const LOW: u64 = 0x7f7f_7f7f_7f7f_7f7f;
+    let mut bits = 0;
+    for (j, chunk) in row.chunks(8).enumerate() {
+        let mut bytes = [0; 8];
+        bytes[..chunk.len()].copy_from_slice(chunk);
+        let x = u64::from_le_bytes(bytes);
+        let nonzero = ((x & LOW).wrapping_add(LOW) | x) & !LOW;
+        let gathered = (nonzero >> 7).wrapping_mul(0x0102_0408_1020_4080) >> 56;
+        bits |= (gathered as u32) << (8 * j);
+    }
+    bits
+}
+
+/// The position of the `k`-th set bit of `bits` (`k` below their number):
+/// a byte at a time, within the byte from a table, where clearing the
+/// lowest bit `k` times was a loop whose end the processor could not
+/// predict.
+fn nth_bit(bits: u32, mut k: usize) -> u8 {
+    for (j, byte) in bits.to_le_bytes().into_iter().enumerate() {
+        let here = byte.count_ones() as usize;
+        if k < here {
+            return 8 * j as u8 + NTH[byte as usize][k];
+        }
+        k -= here;
+    }
+    unreachable!("k below the number of set bits")
+}
+
+/// `NTH[b][k]`: the position of the `k`-th set bit of byte `b`.
+static NTH: [[u8; 8]; 256] = {
+    let mut table = [[0; 8]; 256];
+    let mut b = 0;
+    while b < 256 {
+        let (mut k, mut bit) = (0, 0);
+        while bit < 8 {
+            if b >> bit & 1 != 0 {
+                table[b][k] = bit as u8;
+                k += 1;
+            }
+            bit += 1;
+        }
+        b += 1;
+    }
+    table
+};
 
 fn write_observations<S: Model>(s: &S, obs: &mut [u8], k: usize) {
     for (i, row) in obs.chunks_exact_mut(k).enumerate() {
@@ -372,5 +417,37 @@ fn write_all<S: Model>(s: &mut S, obs: &mut [u8], mask: &mut [u8], k: usize) {
     write_observations(s, obs, k);
     for (i, row) in mask.chunks_exact_mut(S::ACTIONS).enumerate() {
         s.write_mask(i, row);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The legal actions' bits and the `k`-th of them, against one byte
+    /// and one bit at a time.
+    #[test]
+    fn picks_the_kth_legal_action() {
+        let mut rng = stream(8, 0);
+        for _ in 0..20_000 {
+            let len = if rng.random::<bool>() { 9 } else { 19 };
+            let row: Vec<u8> = (0..len)
+                .map(|_| match rng.random_range(0..4) {
+                    0 => rng.random(),
+                    1 => 1,
+                    _ => 0,
+                })
+                .collect();
+            let want = row
+                .iter()
+                .enumerate()
+                .fold(0u32, |bits, (a, &v)| bits | ((v != 0) as u32) << a);
+            assert_eq!(legal_bits(&row), want, "{row:?}");
+            for k in 0..want.count_ones() as usize {
+                let mut rest = want;
+                (0..k).for_each(|_| rest &= rest - 1);
+                assert_eq!(u32::from(nth_bit(want, k)), rest.trailing_zeros());
+            }
+        }
     }
 }
