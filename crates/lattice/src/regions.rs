@@ -52,12 +52,6 @@ fn around(w: usize, i: usize) -> [usize; 8] {
     ]
 }
 
-/// Whether grid index `c` is a cell without a module among eight modules.
-#[inline]
-fn walled_in(cells: &[u8], w: usize, c: usize) -> bool {
-    cells[c] & MODULE == 0 && around(w, c).into_iter().all(|n| cells[n] & MODULE != 0)
-}
-
 impl Regions {
     /// The labels of a grid (`cells`, `w` wide) whose robot has `euler`
     /// as its Euler number: none needed without holes.
@@ -218,13 +212,6 @@ impl Regions {
             // to it, so `t` was never a region alone).
             debug_assert_eq!(new_holes, 0, "a move never fills a hole of one cell");
             return;
-        }
-        if new_holes == 1 {
-            // Mostly a cell walled in (its eight around all modules).
-            if let Some(c) = around(w, t).into_iter().find(|&c| walled_in(cells, w, c)) {
-                self.label[c] = self.take(1);
-                return;
-            }
         }
         let region = self.label[t];
         let base = self.take(8);
