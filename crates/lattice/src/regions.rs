@@ -32,8 +32,10 @@ pub(crate) struct Regions {
     label: Vec<u32>,
     /// The next unused label.
     next: u32,
-    /// Scratch: the cells each search (or the relabelling) reached.
-    queues: [Vec<usize>; 8],
+    /// Scratch: the cells to relabel next, and what each of a move's
+    /// searches reached (made at the first: a robot holds few bytes).
+    stack: Vec<usize>,
+    queues: Vec<Vec<usize>>,
 }
 
 /// The eight cells around grid index `i` in ring order (N, NE, E, SE, S,
@@ -83,7 +85,7 @@ impl Regions {
     /// (in the grid's bounds) as `label`.
     fn flood(&mut self, cells: &[u8], w: usize, start: usize, label: u32) {
         let h = cells.len() / w;
-        let mut stack = std::mem::take(&mut self.queues[0]);
+        let mut stack = std::mem::take(&mut self.stack);
         stack.clear();
         self.label[start] = label;
         stack.push(start);
@@ -103,7 +105,7 @@ impl Regions {
                 }
             }
         }
-        self.queues[0] = stack;
+        self.stack = stack;
     }
 
     /// Whether removing the module at grid index `i` (with `ring`, which
@@ -175,7 +177,7 @@ impl Regions {
         if mixed {
             // The other regions (holes: the outside, if there, is the
             // target) join it; none reaches the grid's edge.
-            let mut stack = std::mem::take(&mut self.queues[0]);
+            let mut stack = std::mem::take(&mut self.stack);
             stack.clear();
             stack.push(i);
             while let Some(c) = stack.pop() {
@@ -186,7 +188,7 @@ impl Regions {
                     }
                 }
             }
-            self.queues[0] = stack;
+            self.stack = stack;
         }
     }
 
@@ -216,6 +218,7 @@ impl Regions {
         let region = self.label[t];
         let base = self.take(8);
         let mut queues = std::mem::take(&mut self.queues);
+        queues.resize_with(8, Vec::new);
         let mut k = 0;
         for c in around(w, t) {
             if cells[c] & MODULE == 0 {
