@@ -80,6 +80,57 @@ const RULES: [(u32, [(u32, u32); 4]); 19] = {
     table
 };
 
+/// The observation's six face bits.
+const FACE_BITS: u32 = 63;
+
+/// Per layer `dz` of the block (`dz + 1`) and its nine cells' bits: the
+/// observation's bits of the faces and edges in it, whether or not an edge
+/// is seen through a face.
+const SEEN_BY_LAYER: [[u32; 512]; 3] = {
+    let mut table = [[0; 512]; 3];
+    let mut z = 0;
+    while z < 3 {
+        let mut v = 0;
+        while v < 512 {
+            let occ = (v as u32) << (9 * z);
+            let mut o = 0;
+            let mut k = 0;
+            while k < 6 {
+                o |= (occ >> SLIDES[k].0 & 1) << k;
+                k += 1;
+            }
+            let mut j = 0;
+            while j < 12 {
+                o |= (occ >> CONVEX[j].0 & 1) << (6 + j);
+                j += 1;
+            }
+            table[z][v] = o;
+            v += 1;
+        }
+        z += 1;
+    }
+    table
+};
+
+/// Per set of face bits: the edge bits of the observation seen through
+/// one of them.
+const THROUGH_A_FACE: [u32; 64] = {
+    let mut table = [0; 64];
+    let mut f = 0;
+    while f < 64 {
+        let mut j = 0;
+        while j < 12 {
+            let (d, e) = EDGES[j];
+            if (f >> d | f >> e) & 1 != 0 {
+                table[f] |= 1 << (6 + j);
+            }
+            j += 1;
+        }
+        f += 1;
+    }
+    table
+};
+
 /// The six face cells' bits.
 pub const FACE_MASK: u32 = {
     let mut m = 0;
@@ -300,6 +351,18 @@ impl Around {
     /// The 18-bit observation (K4): faces, then edges seen through a face.
     #[inline]
     pub fn observation(self) -> u32 {
+        // Four loads from small tables, where testing the rule cell by cell
+        // took a sixth of a 3D learning turn.
+        let occ = self.occ as usize;
+        let cells = SEEN_BY_LAYER[0][occ & 511]
+            | SEEN_BY_LAYER[1][occ >> 9 & 511]
+            | SEEN_BY_LAYER[2][occ >> 18 & 511];
+        cells & (FACE_BITS | THROUGH_A_FACE[(cells & FACE_BITS) as usize])
+    }
+
+    /// [`Around::observation`] by the rule, cell by cell (the tables' test).
+    #[cfg(test)]
+    fn observation_by_rule(self) -> u32 {
         let mut o = 0;
         for (k, &(d, _)) in SLIDES.iter().enumerate() {
             o |= (self.m(d) as u32) << k;
@@ -381,6 +444,31 @@ mod tests {
                 let a = Action::from_index(k).expect("an action");
                 assert_eq!(around.allows(a), geometric.contains(a), "{around:?} {a:?}");
             }
+        }
+    }
+
+    #[test]
+    fn the_tables_observe_as_the_rule_does() {
+        use rand::RngExt;
+        let mut rng = srmr_lattice::stream(9, 0);
+        let seen: Vec<u32> = SLIDES
+            .iter()
+            .map(|s| s.0)
+            .chain(CONVEX.iter().map(|c| c.0))
+            .collect();
+        // Every pattern of the 18 cells seen, the corners at random.
+        for pattern in 0..1u32 << 18 {
+            let corners = rng.random::<u32>() & AROUND & !seen.iter().fold(0, |m, &b| m | 1 << b);
+            let occ = seen
+                .iter()
+                .enumerate()
+                .fold(corners, |m, (k, &b)| m | (pattern >> k & 1) << b);
+            let around = Around { occ, solid: 0 };
+            assert_eq!(
+                around.observation(),
+                around.observation_by_rule(),
+                "{around:?}"
+            );
         }
     }
 
