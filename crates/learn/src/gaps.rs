@@ -11,9 +11,9 @@ use srmr_lattice::{
 
 /// One learner's experience in an episode: `N(o)`, times `o` was observed,
 /// and `C(o, a)`, times `a` was taken after `o`. A turn's
-/// [`Counts::record`] adds to `C(o, a)` and marks `o` met, two stores that
-/// nothing in the episode waits for; [`Counts::tally`] lists the met
-/// observations and sums `N(o)` when the episode ends.
+/// [`Counts::record`] adds to `C(o, a)` and `N(o)` and marks `o` met,
+/// stores that nothing in the episode waits for; [`Counts::tally`] lists
+/// the met observations when the episode ends.
 #[derive(Clone, Debug, Default)]
 pub struct Counts {
     /// Per observation: `C(o, a)` for the 9 actions, then `N(o)`.
@@ -44,11 +44,14 @@ impl Counts {
 
     #[inline]
     pub fn record(&mut self, o: usize, a: Action) {
-        self.rows[o][a.index()] += 1;
+        // `N(o)` kept with the counts: the row is in cache now.
+        let row = &mut self.rows[o];
+        row[a.index()] += 1;
+        row[9] += 1;
         self.met[o / 64] |= 1 << (o % 64);
     }
 
-    /// Lists the observations met and sums their counts into `N(o)`.
+    /// Lists the observations met.
     pub fn tally(&mut self) {
         let again = !self.visited.is_empty();
         for (w, word) in self.met.iter_mut().enumerate() {
@@ -64,10 +67,6 @@ impl Counts {
             // A second tally without a clear between.
             self.visited.sort_unstable();
             self.visited.dedup();
-        }
-        for &o in &self.visited {
-            let row = &mut self.rows[o];
-            row[9] = row[..9].iter().sum();
         }
     }
 
