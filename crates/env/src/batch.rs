@@ -8,8 +8,8 @@ use crate::cube_config::CubeConfig;
 use crate::cube_session::CubeSession;
 use crate::model::Model;
 use crate::session::Session;
-use rand::RngExt;
 use rayon::prelude::*;
+use srmr_lattice::draws::below;
 use srmr_lattice::{stream, SimRng};
 use std::sync::Arc;
 
@@ -347,19 +347,22 @@ stepping!(CubeSession);
 
 /// A uniformly random legal action of a mask row (NOP if none): the `k`-th
 /// of its legal actions, `k` drawn below their number.
+#[inline(always)]
 fn pick(row: &[u8], rng: &mut SimRng) -> u8 {
-    let legal = legal_bits(row);
-    let count = legal.count_ones() as usize;
+    let bytes = legal_bits(row).to_le_bytes();
+    let count: u32 = bytes.iter().map(|&b| u32::from(ONES[b as usize])).sum();
     if count == 0 {
         return 0;
     }
-    nth_bit(legal, rng.random_range(0..count))
+    // `rng.random_range(0..count)`'s number, inlined (`below`).
+    nth_bit(bytes, below(rng, count) as usize)
 }
 
 /// Bit `a` set where byte `a` of a mask row (at most 32 bytes) is not zero:
 /// eight bytes at a time, each byte's high bit set when it is not zero,
 /// then the eight gathered by a multiplication (no two partial products
 /// meet), where a byte at a time was a test and a shift each.
+#[inline(always)]
 fn legal_bits(row: &[u8]) -> u32 {
     const LOW: u64 = 0x7f7f_7f7f_7f7f_7f7f;
     let mut bits = 0;
@@ -378,9 +381,10 @@ fn legal_bits(row: &[u8]) -> u32 {
 /// a byte at a time, within the byte from a table, where clearing the
 /// lowest bit `k` times was a loop whose end the processor could not
 /// predict.
-fn nth_bit(bits: u32, mut k: usize) -> u8 {
-    for (j, byte) in bits.to_le_bytes().into_iter().enumerate() {
-        let here = byte.count_ones() as usize;
+#[inline(always)]
+fn nth_bit(bytes: [u8; 4], mut k: usize) -> u8 {
+    for (j, byte) in bytes.into_iter().enumerate() {
+        let here = usize::from(ONES[byte as usize]);
         if k < here {
             return 8 * j as u8 + NTH[byte as usize][k];
         }
@@ -388,6 +392,18 @@ fn nth_bit(bits: u32, mut k: usize) -> u8 {
     }
     unreachable!("k below the number of set bits")
 }
+
+/// `ONES[b]`: the set bits of byte `b` (`count_ones` without the `popcnt`
+/// instruction, which the x86-64 baseline lacks, is a dozen).
+static ONES: [u8; 256] = {
+    let mut table = [0; 256];
+    let mut b = 0;
+    while b < 256 {
+        table[b] = (b as u8).count_ones() as u8;
+        b += 1;
+    }
+    table
+};
 
 /// `NTH[b][k]`: the position of the `k`-th set bit of byte `b`.
 static NTH: [[u8; 8]; 256] = {
@@ -423,6 +439,7 @@ fn write_all<S: Model>(s: &mut S, obs: &mut [u8], mask: &mut [u8], k: usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::RngExt;
 
     /// The legal actions' bits and the `k`-th of them, against one byte
     /// and one bit at a time.
@@ -443,10 +460,19 @@ mod tests {
                 .enumerate()
                 .fold(0u32, |bits, (a, &v)| bits | ((v != 0) as u32) << a);
             assert_eq!(legal_bits(&row), want, "{row:?}");
+            let ones: u32 = want
+                .to_le_bytes()
+                .iter()
+                .map(|&b| u32::from(ONES[b as usize]))
+                .sum();
+            assert_eq!(ones, want.count_ones());
             for k in 0..want.count_ones() as usize {
                 let mut rest = want;
                 (0..k).for_each(|_| rest &= rest - 1);
-                assert_eq!(u32::from(nth_bit(want, k)), rest.trailing_zeros());
+                assert_eq!(
+                    u32::from(nth_bit(want.to_le_bytes(), k)),
+                    rest.trailing_zeros()
+                );
             }
         }
     }

@@ -166,7 +166,12 @@ impl Session {
         let o = self.observe(module);
         for (c, chunk) in out.chunks_mut(8).enumerate() {
             let bytes = SPREAD[o >> (8 * c) & 0xff].to_le_bytes();
-            chunk.copy_from_slice(&bytes[..chunk.len()]);
+            // A whole chunk as one store, where a copy of any length
+            // called `memcpy`.
+            match <&mut [u8; 8]>::try_from(&mut *chunk) {
+                Ok(whole) => *whole = bytes,
+                Err(_) => chunk.copy_from_slice(&bytes[..chunk.len()]),
+            }
         }
     }
 
@@ -251,7 +256,7 @@ impl Session {
                 let now = self.robot.cells();
                 match self.config.mode {
                     Mode::Centralized => {
-                        let r = task.rewards(start, now).robot;
+                        let r = task.robot_reward(start, now);
                         self.rewards.iter_mut().for_each(|v| *v = r);
                     }
                     Mode::Distributed => {

@@ -360,13 +360,27 @@ impl Task {
     /// decrease of the centre of mass's distance to the goal; shape: the
     /// gain in target cells occupied (the sum of its modules').
     pub fn rewards(&self, start: &[Cell], end: &[Cell]) -> Rewards {
-        let modules: Vec<f64> = start
-            .iter()
-            .zip(end)
-            .map(|(&a, &b)| self.module_reward(a, b))
-            .collect();
-        let robot = match self {
-            Task::Locomotion { .. } => modules.iter().sum::<f64>() / modules.len() as f64,
+        Rewards {
+            modules: start
+                .iter()
+                .zip(end)
+                .map(|(&a, &b)| self.module_reward(a, b))
+                .collect(),
+            robot: self.robot_reward(start, end),
+        }
+    }
+
+    /// The robot's reward of [`Task::rewards`] alone, with nothing
+    /// allocated (an environment pays it every step).
+    pub fn robot_reward(&self, start: &[Cell], end: &[Cell]) -> f64 {
+        let modules = || {
+            start
+                .iter()
+                .zip(end)
+                .map(|(&a, &b)| self.module_reward(a, b))
+        };
+        match self {
+            Task::Locomotion { .. } => modules().sum::<f64>() / start.len().min(end.len()) as f64,
             Task::Goal { .. } => {
                 let centre = |cells: &[Cell]| {
                     let n = cells.len() as f64;
@@ -378,9 +392,8 @@ impl Task {
                 let ((x0, y0), (x1, y1)) = (centre(start), centre(end));
                 self.distance(x0, y0) - self.distance(x1, y1)
             }
-            Task::Shape { .. } => modules.iter().sum(),
-        };
-        Rewards { modules, robot }
+            Task::Shape { .. } => modules().sum(),
+        }
     }
 
     /// How far along the task a robot on `cells` is, for progress criteria

@@ -63,22 +63,36 @@ fn read_actions<A>(
     from_index: fn(usize) -> Option<A>,
     names: &str,
 ) -> PyResult<()> {
-    let values = integers(obj, "actions")?;
-    if values.len() != n {
-        return Err(PyValueError::new_err(format!(
-            "actions: expected {n}, got {}",
-            values.len()
-        )));
-    }
+    let length = |len: usize| {
+        if len == n {
+            Ok(())
+        } else {
+            Err(PyValueError::new_err(format!(
+                "actions: expected {n}, got {len}"
+            )))
+        }
+    };
+    let action = |i: usize, v: i64| {
+        usize::try_from(v).ok().and_then(from_index).ok_or_else(|| {
+            PyValueError::new_err(format!("actions[{i}] = {v} is not an action ({names})"))
+        })
+    };
     out.clear();
+    // The sampler's bytes read in place, where a copy to `i64` first took
+    // a tenth of a step's time.
+    if let Ok(a) = obj.extract::<PyReadonlyArray1<'_, u8>>() {
+        if let Ok(bytes) = a.as_slice() {
+            length(bytes.len())?;
+            for (i, &v) in bytes.iter().enumerate() {
+                out.push(action(i, i64::from(v))?);
+            }
+            return Ok(());
+        }
+    }
+    let values = integers(obj, "actions")?;
+    length(values.len())?;
     for (i, &v) in values.iter().enumerate() {
-        let a = usize::try_from(v)
-            .ok()
-            .and_then(from_index)
-            .ok_or_else(|| {
-                PyValueError::new_err(format!("actions[{i}] = {v} is not an action ({names})"))
-            })?;
-        out.push(a);
+        out.push(action(i, v)?);
     }
     Ok(())
 }
