@@ -78,6 +78,7 @@ pub struct Turn<'a> {
 
 impl<'a> Turn<'a> {
     /// A turn of `module` on `robot` at step `t`.
+    #[inline]
     pub fn new(robot: &'a Robot, module: usize, t: usize) -> Turn<'a> {
         let (_, ring) = robot.ring_of(module);
         Turn {
