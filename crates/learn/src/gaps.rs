@@ -89,7 +89,7 @@ impl Counts {
         &self.visited
     }
 
-    /// `N(o)` (after `tally`).
+    /// `N(o)`.
     pub fn n(&self, o: usize) -> u32 {
         self.rows[o][9]
     }

@@ -78,8 +78,8 @@ fn read_actions<A>(
         })
     };
     out.clear();
-    // The sampler's bytes read in place, where a copy to `i64` first took
-    // a tenth of a step's time.
+    // The sampler's bytes read in place, where a copy to `i64` first cost
+    // 5% of a `VecEnv` step's instructions.
     if let Ok(a) = obj.extract::<PyReadonlyArray1<'_, u8>>() {
         if let Ok(bytes) = a.as_slice() {
             length(bytes.len())?;
