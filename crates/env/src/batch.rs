@@ -261,8 +261,7 @@ impl<S: Model> Batch<S> {
             }
             let next = s.current().expect("a reset session has a turn");
             *agent = next as u32;
-            s.write_observation(next, r.obs);
-            s.write_mask(next, r.mask);
+            s.write_row(next, r.obs, r.mask);
         });
     }
 
@@ -271,8 +270,11 @@ impl<S: Model> Batch<S> {
         for (e, s) in self.sessions.iter_mut().enumerate() {
             let next = s.current().expect("a reset session has a turn");
             agent[e] = next as u32;
-            s.write_observation(next, &mut obs[e * k..(e + 1) * k]);
-            s.write_mask(next, &mut mask[e * S::ACTIONS..(e + 1) * S::ACTIONS]);
+            s.write_row(
+                next,
+                &mut obs[e * k..(e + 1) * k],
+                &mut mask[e * S::ACTIONS..(e + 1) * S::ACTIONS],
+            );
         }
     }
 
@@ -430,9 +432,11 @@ fn write_observations<S: Model>(s: &S, obs: &mut [u8], k: usize) {
 }
 
 fn write_all<S: Model>(s: &mut S, obs: &mut [u8], mask: &mut [u8], k: usize) {
-    write_observations(s, obs, k);
-    for (i, row) in mask.chunks_exact_mut(S::ACTIONS).enumerate() {
-        s.write_mask(i, row);
+    let rows = obs
+        .chunks_exact_mut(k)
+        .zip(mask.chunks_exact_mut(S::ACTIONS));
+    for (i, (obs, mask)) in rows.enumerate() {
+        s.write_row(i, obs, mask);
     }
 }
 

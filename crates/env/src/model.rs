@@ -31,4 +31,9 @@ pub trait Model: Send + Sized {
     fn current(&self) -> Option<usize>;
     fn write_observation(&self, module: usize, out: &mut [u8]);
     fn write_mask(&mut self, module: usize, out: &mut [u8]);
+    /// Both of a module's rows, its observation and its mask.
+    fn write_row(&mut self, module: usize, obs: &mut [u8], mask: &mut [u8]) {
+        self.write_observation(module, obs);
+        self.write_mask(module, mask);
+    }
 }

@@ -153,41 +153,42 @@ impl Session {
 
     /// The observation index of `module` now (the row of a tabular policy).
     pub fn observe(&self, module: usize) -> usize {
-        self.config.space.observe(&Turn::new(
-            &self.robot,
-            module,
-            self.t.min(self.config.steps),
-        ))
+        self.config.space.observe(&self.turn(module))
+    }
+
+    fn turn(&self, module: usize) -> Turn<'_> {
+        Turn::new(&self.robot, module, self.t.min(self.config.steps))
     }
 
     /// The observation of `module` as bits, lowest first, into `out` (one
     /// byte, 0 or 1, per bit of the observation space).
     pub fn write_observation(&self, module: usize, out: &mut [u8]) {
-        let o = self.observe(module);
-        for (c, chunk) in out.chunks_mut(8).enumerate() {
-            let bytes = SPREAD[o >> (8 * c) & 0xff].to_le_bytes();
-            // A whole chunk as one store, where a copy of any length
-            // called `memcpy`.
-            match <&mut [u8; 8]>::try_from(&mut *chunk) {
-                Ok(whole) => *whole = bytes,
-                Err(_) => chunk.copy_from_slice(&bytes[..chunk.len()]),
-            }
-        }
+        write_bits(self.observe(module), out);
     }
 
     /// The actions `module`'s mask marks legal now; NOP always.
     pub fn mask(&mut self, module: usize) -> ActionSet {
+        self.mask_of(&self.turn(module))
+    }
+
+    fn mask_of(&self, turn: &Turn<'_>) -> ActionSet {
         match self.config.mask {
-            MaskKind::Executable => self.robot.executable(module).with(Action::Nop),
-            MaskKind::Allowed => self.config.space.allowed(self.observe(module)),
+            MaskKind::Executable => turn.executable().with(Action::Nop),
+            MaskKind::Allowed => self.config.space.allowed(self.config.space.observe(turn)),
         }
     }
 
     /// Writes `mask(module)` as nine bytes, 0 or 1, in action order.
     pub fn write_mask(&mut self, module: usize, out: &mut [u8]) {
-        let bits = self.mask(module).bits() as usize;
-        out[..8].copy_from_slice(&SPREAD[bits & 0xff].to_le_bytes());
-        out[8] = (bits >> 8) as u8;
+        write_mask_bits(self.mask(module), out);
+    }
+
+    /// [`Session::write_observation`] and [`Session::write_mask`] from one
+    /// reading of the module's cells.
+    pub fn write_row(&self, module: usize, obs: &mut [u8], mask: &mut [u8]) {
+        let turn = self.turn(module);
+        write_bits(self.config.space.observe(&turn), obs);
+        write_mask_bits(self.mask_of(&turn), mask);
     }
 
     /// The current module takes `action`. A move that does not execute is a
@@ -288,6 +289,26 @@ impl Session {
     }
 }
 
+/// An observation's bits, lowest first, a byte (0 or 1) each, into `out`.
+fn write_bits(o: usize, out: &mut [u8]) {
+    for (c, chunk) in out.chunks_mut(8).enumerate() {
+        let bytes = SPREAD[o >> (8 * c) & 0xff].to_le_bytes();
+        // A whole chunk as one store, where a copy of any length called
+        // `memcpy`.
+        match <&mut [u8; 8]>::try_from(&mut *chunk) {
+            Ok(whole) => *whole = bytes,
+            Err(_) => chunk.copy_from_slice(&bytes[..chunk.len()]),
+        }
+    }
+}
+
+/// A mask as nine bytes, 0 or 1, in action order.
+fn write_mask_bits(mask: ActionSet, out: &mut [u8]) {
+    let bits = mask.bits() as usize;
+    out[..8].copy_from_slice(&SPREAD[bits & 0xff].to_le_bytes());
+    out[8] = (bits >> 8) as u8;
+}
+
 impl crate::model::Model for Session {
     type Config = EnvConfig;
     type Action = Action;
@@ -332,5 +353,9 @@ impl crate::model::Model for Session {
     #[inline]
     fn write_mask(&mut self, module: usize, out: &mut [u8]) {
         Session::write_mask(self, module, out)
+    }
+    #[inline]
+    fn write_row(&mut self, module: usize, obs: &mut [u8], mask: &mut [u8]) {
+        Session::write_row(self, module, obs, mask)
     }
 }

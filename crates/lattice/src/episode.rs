@@ -1,6 +1,6 @@
 //! Episodes: `T` time steps in which every module takes a turn (SPEC section 6).
 
-use crate::action::{Action, Cell};
+use crate::action::{Action, ActionSet, Cell};
 use crate::draws::{below, Shuffle};
 use crate::neighbourhood::Neighbourhood;
 use crate::observe::{ExtendedObservation, Observation, Support};
@@ -115,6 +115,12 @@ impl<'a> Turn<'a> {
     #[inline(always)]
     pub fn support_bit(&self, protocol: Support) -> bool {
         self.robot.support_bit(self.module, protocol)
+    }
+
+    /// [`Robot::executable`] of the module now, from the ring the turn read.
+    #[inline]
+    pub fn executable(&self) -> ActionSet {
+        self.robot.executable_with_ring(self.module, self.ring)
     }
 
     /// The whole robot, for controllers that are allowed to see more than

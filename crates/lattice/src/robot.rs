@@ -268,7 +268,14 @@ impl Robot {
 
     /// The moves the simulator would execute for this module now (never NOP).
     pub fn executable(&self, module: usize) -> ActionSet {
-        self.executable_given(module, |i, ring| self.is_cut(i, ring))
+        let ring = self.grid.ring(self.at[module]);
+        self.executable_given(module, ring, |i, ring| self.is_cut(i, ring))
+    }
+
+    /// [`Robot::executable`] with the module's ring already read (a turn's).
+    #[inline]
+    pub(crate) fn executable_with_ring(&self, module: usize, ring: u8) -> ActionSet {
+        self.executable_given(module, ring, |i, ring| self.is_cut(i, ring))
     }
 
     /// [`Robot::executable`] for every module at once, in O(n): the cut
@@ -278,16 +285,23 @@ impl Robot {
     pub fn executable_all(&self) -> Vec<ActionSet> {
         let cut = self.cut_modules();
         (0..self.len())
-            .map(|module| self.executable_given(module, |_, _| cut[module]))
+            .map(|module| {
+                let ring = self.grid.ring(self.at[module]);
+                self.executable_given(module, ring, |_, _| cut[module])
+            })
             .collect()
     }
 
     /// The geometric moves that keep a module on the ground, unless the
     /// module is a cut module: `is_cut(grid index, ring)` is asked only
     /// when some move is possible and the ring cannot settle it.
-    fn executable_given(&self, module: usize, is_cut: impl FnOnce(usize, u8) -> bool) -> ActionSet {
+    fn executable_given(
+        &self,
+        module: usize,
+        ring: u8,
+        is_cut: impl FnOnce(usize, u8) -> bool,
+    ) -> ActionSet {
         let (p, i) = (self.cells[module], self.at[module]);
-        let ring = self.grid.ring(i);
         let geometric = self.geometric(self.solid, p, i, ring);
         if geometric.is_empty() || !RING_LINKS_FACES[ring as usize] && is_cut(i, ring) {
             return ActionSet::EMPTY;
