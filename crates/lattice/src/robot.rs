@@ -268,8 +268,7 @@ impl Robot {
 
     /// The moves the simulator would execute for this module now (never NOP).
     pub fn executable(&self, module: usize) -> ActionSet {
-        let ring = self.grid.ring(self.at[module]);
-        self.executable_given(module, ring, |i, ring| self.is_cut(i, ring))
+        self.executable_with_ring(module, self.grid.ring(self.at[module]))
     }
 
     /// [`Robot::executable`] with the module's ring already read (a turn's).
