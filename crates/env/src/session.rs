@@ -156,6 +156,7 @@ impl Session {
         self.config.space.observe(&self.turn(module))
     }
 
+    #[inline(always)]
     fn turn(&self, module: usize) -> Turn<'_> {
         Turn::new(&self.robot, module, self.t.min(self.config.steps))
     }
