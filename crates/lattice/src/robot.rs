@@ -268,7 +268,7 @@ impl Robot {
 
     /// The moves the simulator would execute for this module now (never NOP).
     pub fn executable(&self, module: usize) -> ActionSet {
-        self.executable_with_ring(module, self.grid.ring(self.at[module]))
+        self.executable_with_ring(module, self.ring_of(module).1)
     }
 
     /// [`Robot::executable`] with the module's ring already read (a turn's).
@@ -284,10 +284,7 @@ impl Robot {
     pub fn executable_all(&self) -> Vec<ActionSet> {
         let cut = self.cut_modules();
         (0..self.len())
-            .map(|module| {
-                let ring = self.grid.ring(self.at[module]);
-                self.executable_given(module, ring, |_, _| cut[module])
-            })
+            .map(|module| self.executable_given(module, self.ring_of(module).1, |_, _| cut[module]))
             .collect()
     }
 
