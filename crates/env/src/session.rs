@@ -169,13 +169,16 @@ impl Session {
 
     /// The actions `module`'s mask marks legal now; NOP always.
     pub fn mask(&mut self, module: usize) -> ActionSet {
-        self.mask_of(&self.turn(module))
+        let turn = self.turn(module);
+        self.mask_of(&turn, self.config.space.observe(&turn))
     }
 
-    fn mask_of(&self, turn: &Turn<'_>) -> ActionSet {
+    /// The mask of a turn whose observation index is `o`.
+    #[inline(always)]
+    fn mask_of(&self, turn: &Turn<'_>, o: usize) -> ActionSet {
         match self.config.mask {
             MaskKind::Executable => turn.executable().with(Action::Nop),
-            MaskKind::Allowed => self.config.space.allowed(self.config.space.observe(turn)),
+            MaskKind::Allowed => self.config.space.allowed(o),
         }
     }
 
@@ -187,9 +190,24 @@ impl Session {
     /// [`Session::write_observation`] and [`Session::write_mask`] from one
     /// reading of the module's cells.
     pub fn write_row(&self, module: usize, obs: &mut [u8], mask: &mut [u8]) {
+        if self.config.space.is_moore() {
+            let turn = self.turn(module);
+            let o = turn.observation().index();
+            obs[..8].copy_from_slice(&SPREAD[o].to_le_bytes());
+            write_mask_bits(self.mask_of(&turn, o), mask);
+        } else {
+            self.write_any_row(module, obs, mask)
+        }
+    }
+
+    /// [`Session::write_row`] of any observation space, out of line: the
+    /// Moore space's rows, the default, are written without its branches.
+    #[inline(never)]
+    fn write_any_row(&self, module: usize, obs: &mut [u8], mask: &mut [u8]) {
         let turn = self.turn(module);
-        write_bits(self.config.space.observe(&turn), obs);
-        write_mask_bits(self.mask_of(&turn), mask);
+        let o = self.config.space.observe(&turn);
+        write_bits(o, obs);
+        write_mask_bits(self.mask_of(&turn, o), mask);
     }
 
     /// The current module takes `action`. A move that does not execute is a

@@ -3,7 +3,7 @@
 use srmr_control::builtin;
 use srmr_env::{Batch, EnvConfig, MaskKind, Outputs, RewardTiming, Session};
 use srmr_lattice::{stream, Action, Cell, Controller, Episode, Observer, Turn};
-use srmr_learn::{LearnConfig, Mode};
+use srmr_learn::{LearnConfig, Mode, ObservationKind, SupportKind};
 use std::sync::Arc;
 
 fn config(learn: LearnConfig, rewards: RewardTiming) -> Arc<EnvConfig> {
@@ -54,6 +54,61 @@ struct Planned<'a>(&'a [Action]);
 impl Controller for Planned<'_> {
     fn choose<R: rand::Rng + ?Sized>(&mut self, turn: &Turn<'_>, _: &mut R) -> Action {
         self.0[turn.module]
+    }
+}
+
+/// `write_row` (the batch's one reading of a module's cells, with its own
+/// path for the Moore space) writes what `write_observation` and
+/// `write_mask` write apart, in every space and under both masks.
+#[test]
+fn a_row_is_the_observation_and_the_mask() {
+    use ObservationKind::*;
+    let spaces = [
+        (Moore, false, SupportKind::None, "flat"),
+        (Moore, true, SupportKind::None, "rough:height=2"),
+        (Extended, false, SupportKind::None, "flat"),
+        (MooreBlocked, false, SupportKind::None, "step:height=1"),
+        (Moore, false, SupportKind::OneHop, "flat"),
+        (Extended, true, SupportKind::MultiHop, "flat"),
+    ];
+    for (observation, prescreen, support, world) in spaces {
+        for mask in [MaskKind::Executable, MaskKind::Allowed] {
+            let learn = LearnConfig {
+                modules: 12,
+                steps: 25,
+                observation,
+                prescreen,
+                support,
+                world: srmr_lattice::Terrain::from_spec(world).unwrap(),
+                ..LearnConfig::default()
+            };
+            let config = Arc::new(EnvConfig::new(learn, mask, RewardTiming::Step).unwrap());
+            let k = config.observation_bits();
+            let mut session = Session::new(config, 4);
+            let mut pick = stream(7, 0);
+            let mut failed = vec![false; 12];
+            let (mut obs, mut want_obs) = (vec![9; k], vec![9; k]);
+            let (mut row_mask, mut want_mask) = ([9; 9], [9; 9]);
+            while !session.is_over() {
+                for m in 0..12 {
+                    session.write_row(m, &mut obs, &mut row_mask);
+                    session.write_observation(m, &mut want_obs);
+                    session.write_mask(m, &mut want_mask);
+                    assert_eq!(
+                        (&obs, row_mask),
+                        (&want_obs, want_mask),
+                        "{world}, {mask:?}"
+                    );
+                }
+                let actions: Vec<Action> = (0..12)
+                    .map(|m| {
+                        let legal: Vec<Action> = session.mask(m).iter().collect();
+                        legal[rand::RngExt::random_range(&mut pick, 0..legal.len())]
+                    })
+                    .collect();
+                session.step(&actions, &mut failed);
+            }
+        }
     }
 }
 

@@ -272,7 +272,7 @@ impl Robot {
     }
 
     /// [`Robot::executable`] with the module's ring already read (a turn's).
-    #[inline]
+    #[inline(always)]
     pub(crate) fn executable_with_ring(&self, module: usize, ring: u8) -> ActionSet {
         self.executable_given(module, ring, |i, ring| self.is_cut(i, ring))
     }
@@ -291,6 +291,7 @@ impl Robot {
     /// The geometric moves that keep a module on the ground, unless the
     /// module is a cut module: `is_cut(grid index, ring)` is asked only
     /// when some move is possible and the ring cannot settle it.
+    #[inline(always)]
     fn executable_given(
         &self,
         module: usize,
@@ -308,7 +309,7 @@ impl Robot {
     /// The moves the slide and convex rules allow the module at `p` (grid
     /// index `i`, ring `ring`), connectivity and grounding aside; `solid` is
     /// `self.solid`.
-    #[inline]
+    #[inline(always)]
     fn geometric(&self, solid: bool, p: Cell, i: usize, ring: u8) -> ActionSet {
         if solid {
             moves_among(ring, self.grid.solid_ring(i))
@@ -526,7 +527,7 @@ impl Robot {
     /// The moves of `set` that [keep the robot grounded](Robot::keeps_ground),
     /// by module at `p` (grid index `i`): on flat ground one mask, the
     /// upward moves of the last module on the ground.
-    #[inline]
+    #[inline(always)]
     fn grounded_moves(&self, p: Cell, i: usize, set: ActionSet) -> ActionSet {
         const UPWARD: ActionSet = ActionSet::from_bits(
             1 << Action::NW as u16 | 1 << Action::N as u16 | 1 << Action::NE as u16,
