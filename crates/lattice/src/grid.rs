@@ -166,28 +166,90 @@ impl Grid {
 
     /// Flag `FLAG` of the eight cells around index `i`, in the bit order of
     /// [`Grid::ring`]: the three rows read as three words (one bounds check),
-    /// each cell's flag moved to its own byte in ring order, then the eight
-    /// bytes' flags gathered into one by a multiplication, where reading the
-    /// cells one at a time took twice the instructions (callgrind).
+    /// each row's three flags gathered into three bits by a multiplication,
+    /// and the nine bits put in ring order by a table, where moving each
+    /// cell's flag to its place took half as many instructions again, and
+    /// reading the cells one at a time twice as many (callgrind).
     #[inline(always)]
     fn gather<const FLAG: u8>(&self, i: usize) -> u8 {
         let w = self.width as u32 as usize;
         let rows = &self.cells[i - w - 1..][..2 * w + 4];
-        // Bytes: west, centre, east, beyond.
+        // A row's west, centre and east flags as bits 0, 1, 2: the flags of
+        // bytes 0, 1, 2 moved to bits 16, 17, 18 (no two partial products
+        // meet there).
         let row = |j: usize| {
             let bytes: [u8; 4] = rows[j..j + 4].try_into().expect("four cells");
-            u64::from(u32::from_le_bytes(bytes) >> FLAG.trailing_zeros())
+            let flags = u32::from_le_bytes(bytes) >> FLAG.trailing_zeros() & 0x01_0101;
+            (flags.wrapping_mul(0x1_0204) >> 16) as usize & 7
         };
-        let (south, here, north) = (row(0), row(w), row(2 * w));
-        // Byte `k` of `x`: the cell of ring bit `k` (N, NE, E, SE, S, SW, W, NW).
-        let x = ((north >> 8) & 0x0101)
-            | (here & 0x01_0000)
-            | ((south & 0x01_0000) << 8)
-            | ((south & 0x0100) << 24)
-            | ((south & 0x01) << 40)
-            | ((here & 0x01) << 48)
-            | ((north & 0x01) << 56);
-        // Bit 0 of byte `k` to bit `56 + k`; no two partial products meet.
-        (x.wrapping_mul(0x0102_0408_1020_4080) >> 56) as u8
+        RING_OF_ROWS[row(0) | row(w) << 3 | row(2 * w) << 6]
+    }
+}
+
+/// `RING_OF_ROWS[s | h << 3 | n << 6]`: the ring of the block whose South,
+/// middle and North rows are `s`, `h` and `n` (west cell lowest, the
+/// middle's centre ignored), ring bit `k - 1` for position `k`.
+static RING_OF_ROWS: [u8; 512] = {
+    // Row-major bit of each ring position N, NE, E, SE, S, SW, W, NW.
+    const AT: [usize; 8] = [7, 8, 5, 2, 1, 0, 3, 6];
+    let mut table = [0; 512];
+    let mut rows = 0;
+    while rows < 512 {
+        let mut k = 0;
+        while k < 8 {
+            table[rows] |= ((rows >> AT[k] & 1) as u8) << k;
+            k += 1;
+        }
+        rows += 1;
+    }
+    table
+};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every pattern of the nine cells, each one of the cell kinds, read
+    /// as rings against one cell at a time.
+    #[test]
+    fn rings_are_read_as_one_cell_at_a_time() {
+        // Ring order: N, NE, E, SE, S, SW, W, NW.
+        const AROUND: [(i64, i64); 8] = [
+            (0, 1),
+            (1, 1),
+            (1, 0),
+            (1, -1),
+            (0, -1),
+            (-1, -1),
+            (-1, 0),
+            (-1, 1),
+        ];
+        let kinds = [EMPTY, MODULE, GROUND, EDGE, GROUND | EDGE];
+        let w = 5;
+        let at = 2 * w + 2;
+        for pattern in 0..5usize.pow(9) {
+            let mut cells = vec![EMPTY; w * 5];
+            let mut rest = pattern;
+            for dy in -1..=1i64 {
+                for dx in -1..=1i64 {
+                    cells[(at as i64 + dx + dy * w as i64) as usize] = kinds[rest % 5];
+                    rest /= 5;
+                }
+            }
+            let grid = Grid {
+                x0: 0,
+                width: w as i32,
+                height: 5,
+                cells,
+            };
+            let by_cell = |flag: u8| {
+                AROUND.iter().enumerate().fold(0u8, |ring, (k, &(dx, dy))| {
+                    let c = grid.cells[(at as i64 + dx + dy * w as i64) as usize];
+                    ring | u8::from(c & flag != 0) << k
+                })
+            };
+            assert_eq!(grid.ring(at), by_cell(MODULE), "pattern {pattern}");
+            assert_eq!(grid.solid_ring(at), by_cell(GROUND), "pattern {pattern}");
+        }
     }
 }
