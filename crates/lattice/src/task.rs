@@ -336,7 +336,7 @@ impl Task {
 
     /// A module's reward for a move from `from` to `to` (TD learners take
     /// it per turn; a module's `R_i` is it over the whole run).
-    #[inline]
+    #[inline(always)]
     pub fn module_reward(&self, from: Cell, to: Cell) -> f64 {
         match self {
             Task::Locomotion { ux, uy } => {
