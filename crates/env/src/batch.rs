@@ -286,9 +286,13 @@ impl<S: Model> Batch<S> {
             .zip(mask.chunks(rows * S::ACTIONS))
             .zip(actions.chunks_mut(rows))
         {
+            // The generator's state in registers for the robot's rows,
+            // where each draw loaded and stored it.
+            let mut local = rng.clone();
             for (row, a) in mask.chunks_exact(S::ACTIONS).zip(actions.iter_mut()) {
-                *a = pick(row, rng);
+                *a = pick(row, &mut local);
             }
+            *rng = local;
         }
     }
 }
