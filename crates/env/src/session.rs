@@ -189,6 +189,7 @@ impl Session {
 
     /// [`Session::write_observation`] and [`Session::write_mask`] from one
     /// reading of the module's cells.
+    #[inline(always)]
     pub fn write_row(&self, module: usize, obs: &mut [u8], mask: &mut [u8]) {
         if self.config.space.is_moore() {
             let turn = self.turn(module);
@@ -373,7 +374,7 @@ impl crate::model::Model for Session {
     fn write_mask(&mut self, module: usize, out: &mut [u8]) {
         Session::write_mask(self, module, out)
     }
-    #[inline]
+    #[inline(always)]
     fn write_row(&mut self, module: usize, obs: &mut [u8], mask: &mut [u8]) {
         Session::write_row(self, module, obs, mask)
     }
