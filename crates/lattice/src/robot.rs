@@ -370,6 +370,7 @@ impl Robot {
 
     /// Tries `action` for `module`: executes it and returns the new cell, or
     /// returns `None` for NOP and for a failed action (the robot is unchanged).
+    #[inline(always)]
     pub fn try_move(&mut self, module: usize, action: Action) -> Option<Cell> {
         let i = self.at[module];
         let ring = self.grid.ring(i);
