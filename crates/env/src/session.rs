@@ -192,6 +192,9 @@ impl Session {
     #[inline(always)]
     pub fn write_row(&self, module: usize, obs: &mut [u8], mask: &mut [u8]) {
         if self.config.space.is_moore() {
+            // The default space on a path of its own: inlined into the
+            // batch's loop, the general one's branches and stack made a row
+            // half as dear again (callgrind).
             let turn = self.turn(module);
             let o = turn.observation().index();
             obs[..8].copy_from_slice(&SPREAD[o].to_le_bytes());

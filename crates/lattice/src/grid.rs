@@ -227,21 +227,20 @@ mod tests {
         let kinds = [EMPTY, MODULE, GROUND, EDGE, GROUND | EDGE];
         let w = 5;
         let at = 2 * w + 2;
+        let mut grid = Grid {
+            x0: 0,
+            width: w as i32,
+            height: 5,
+            cells: vec![EMPTY; w * 5],
+        };
         for pattern in 0..5usize.pow(9) {
-            let mut cells = vec![EMPTY; w * 5];
             let mut rest = pattern;
             for dy in -1..=1i64 {
                 for dx in -1..=1i64 {
-                    cells[(at as i64 + dx + dy * w as i64) as usize] = kinds[rest % 5];
+                    grid.cells[(at as i64 + dx + dy * w as i64) as usize] = kinds[rest % 5];
                     rest /= 5;
                 }
             }
-            let grid = Grid {
-                x0: 0,
-                width: w as i32,
-                height: 5,
-                cells,
-            };
             let by_cell = |flag: u8| {
                 AROUND.iter().enumerate().fold(0u8, |ring, (k, &(dx, dy))| {
                     let c = grid.cells[(at as i64 + dx + dy * w as i64) as usize];
