@@ -208,22 +208,12 @@ static RING_OF_ROWS: [u8; 512] = {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::action::Action;
 
     /// Every pattern of the nine cells, each one of the cell kinds, read
     /// as rings against one cell at a time.
     #[test]
     fn rings_are_read_as_one_cell_at_a_time() {
-        // Ring order: N, NE, E, SE, S, SW, W, NW.
-        const AROUND: [(i64, i64); 8] = [
-            (0, 1),
-            (1, 1),
-            (1, 0),
-            (1, -1),
-            (0, -1),
-            (-1, -1),
-            (-1, 0),
-            (-1, 1),
-        ];
         let kinds = [EMPTY, MODULE, GROUND, EDGE, GROUND | EDGE];
         let w = 5;
         let at = 2 * w + 2;
@@ -242,10 +232,16 @@ mod tests {
                 }
             }
             let by_cell = |flag: u8| {
-                AROUND.iter().enumerate().fold(0u8, |ring, (k, &(dx, dy))| {
-                    let c = grid.cells[(at as i64 + dx + dy * w as i64) as usize];
-                    ring | u8::from(c & flag != 0) << k
-                })
+                // Ring bit `k` is the cell of move `k + 1` (N, NE, ..., NW).
+                Action::ALL[1..]
+                    .iter()
+                    .enumerate()
+                    .fold(0u8, |ring, (k, a)| {
+                        let (dx, dy) = a.offset();
+                        let c = grid.cells
+                            [(at as i64 + i64::from(dx) + i64::from(dy) * w as i64) as usize];
+                        ring | u8::from(c & flag != 0) << k
+                    })
             };
             assert_eq!(grid.ring(at), by_cell(MODULE), "pattern {pattern}");
             assert_eq!(grid.solid_ring(at), by_cell(GROUND), "pattern {pattern}");
