@@ -170,15 +170,16 @@ impl Session {
     /// The actions `module`'s mask marks legal now; NOP always.
     pub fn mask(&mut self, module: usize) -> ActionSet {
         let turn = self.turn(module);
-        self.mask_of(&turn, self.config.space.observe(&turn))
+        self.mask_of(&turn, || self.config.space.observe(&turn))
     }
 
-    /// The mask of a turn whose observation index is `o`.
+    /// The mask of a turn; `o` gives its observation index, asked for only
+    /// by the `allowed` masks.
     #[inline(always)]
-    fn mask_of(&self, turn: &Turn<'_>, o: usize) -> ActionSet {
+    fn mask_of(&self, turn: &Turn<'_>, o: impl FnOnce() -> usize) -> ActionSet {
         match self.config.mask {
             MaskKind::Executable => turn.executable().with(Action::Nop),
-            MaskKind::Allowed => self.config.space.allowed(o),
+            MaskKind::Allowed => self.config.space.allowed(o()),
         }
     }
 
@@ -198,7 +199,7 @@ impl Session {
             let turn = self.turn(module);
             let o = turn.observation().index();
             obs[..8].copy_from_slice(&SPREAD[o].to_le_bytes());
-            write_mask_bits(self.mask_of(&turn, o), mask);
+            write_mask_bits(self.mask_of(&turn, || o), mask);
         } else {
             self.write_any_row(module, obs, mask)
         }
@@ -211,7 +212,7 @@ impl Session {
         let turn = self.turn(module);
         let o = self.config.space.observe(&turn);
         write_bits(o, obs);
-        write_mask_bits(self.mask_of(&turn, o), mask);
+        write_mask_bits(self.mask_of(&turn, || o), mask);
     }
 
     /// The current module takes `action`. A move that does not execute is a
