@@ -245,17 +245,16 @@ impl Robot {
                 // walk down it branched at every cell, unpredictably. Only
                 // a taller column of modules walks on.
                 const READ: usize = 4;
-                let column = &cells[below.saturating_sub((READ - 1) * w)..=below];
-                let (mut modules, mut solid, mut j) = (0u32, 0u32, column.len() - 1);
-                for k in 0..READ {
-                    modules |= u32::from(column[j] & MODULE) << k;
-                    solid |= u32::from(column[j] & GROUND != 0) << k;
-                    j = j.saturating_sub(w);
-                }
+                let column = &cells[..=below];
+                // Cell `k` down in byte `k`: one flag's bits a byte apart.
+                let bytes = u32::from_le_bytes(std::array::from_fn(|k| {
+                    column[below.saturating_sub(k * w)]
+                }));
+                let flags = |flag: u8| bytes >> flag.trailing_zeros() & 0x0101_0101;
                 // The modules the module stands on, and what is under them.
-                let run = modules.trailing_ones() as usize;
+                let run = (!flags(MODULE) & 0x0101_0101).trailing_zeros() as usize / 8;
                 if run < READ {
-                    return (run > 0) & (solid >> run & 1 == 0);
+                    return (run > 0) & (flags(GROUND) >> (8 * run) & 1 == 0);
                 }
                 below -= READ * w;
                 while occupied(below) {

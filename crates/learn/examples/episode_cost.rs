@@ -7,6 +7,9 @@
 //!   sim     N simulation episodes alone (random controller)
 //!   hand    N simulation episodes of the hand-designed gait
 //!   learn   N GAPS learning episodes alone (the default)
+//!   policy  N episodes of `learn`'s policy simulated as it stands
+//!   dist-learn  N distributed GAPS learning episodes (alpha 0, as the bench's)
+//!   dist-policy N episodes of their policies simulated as they stand
 //!   train   N episodes of `srmr train`'s centralized GAPS, then distributed
 //!   dist    N episodes of `srmr train`'s distributed GAPS alone
 //!   rows    over N learning episodes, the observations met per episode and
@@ -16,7 +19,7 @@
 
 use srmr_control::{builtin, Uniform};
 use srmr_lattice::{stream, Episode, Robot};
-use srmr_learn::{initial_policy, train, Gaps, LearnConfig, Mode, PolicyCache};
+use srmr_learn::{initial_policy, train, Gaps, LearnConfig, Mode, PolicyCache, PolicyController};
 use std::time::Instant;
 
 fn main() {
@@ -64,6 +67,36 @@ fn main() {
                 total += gaps.learn(&mut robot, &episode, 0.0, 1.0, &mut rng).robot;
             }
             println!("total reward {total}");
+        }
+        which @ ("policy" | "dist-learn" | "dist-policy") => {
+            // The bench's early learner (one policy, or one per module;
+            // beta 1), learning at alpha 0 or simulated as it stands.
+            let mut rng = stream(1, 0);
+            let (mode, k) = match which {
+                "policy" => (Mode::Centralized, 1),
+                _ => (Mode::Distributed, 15),
+            };
+            let config = config(mode);
+            let policies: Vec<_> = (0..k).map(|_| initial_policy(&config, &mut rng)).collect();
+            let mut total = 0.0;
+            let t = Instant::now();
+            if which == "dist-learn" {
+                let mut gaps = Gaps::distributed(policies);
+                for _ in 0..n {
+                    let mut robot = start.clone();
+                    total += gaps.learn(&mut robot, &episode, 0.0, 1.0, &mut rng).robot;
+                }
+            } else {
+                let mut controller = PolicyController::new(policies, false);
+                for seed in 0..n {
+                    let mut robot = start.clone();
+                    total += episode
+                        .run(&mut robot, &mut controller, &mut stream(seed, 0), &mut ())
+                        .reward();
+                }
+            }
+            let us = t.elapsed().as_secs_f64() * 1e6 / n as f64;
+            println!("total reward {total}, {us:.2} us an episode");
         }
         which @ ("train" | "dist") => {
             let modes = match which {
@@ -129,7 +162,7 @@ fn main() {
             println!("{:.1} ns per row computed side by side", ns(t));
         }
         other => {
-            eprintln!("unknown mode `{other}`: sim, hand, learn, train, dist, rows or softmax");
+            eprintln!("unknown mode `{other}`: sim, hand, learn, policy, dist-learn, dist-policy, train, dist, rows or softmax");
             std::process::exit(2);
         }
     }

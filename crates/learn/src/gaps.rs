@@ -3,6 +3,7 @@
 
 use crate::policy::{Policy, Representation};
 use crate::sampling::PolicyCache;
+use crate::space::compiled::{ANY, MOORE, MULTI_HOP, ONE_HOP};
 use crate::space::ObservationSpace;
 use rand::Rng;
 use srmr_lattice::{
@@ -353,11 +354,15 @@ impl Gaps {
         }
         let space = self.policies[0].space;
         let start = (!self.task.is_east()).then(|| robot.cells().to_vec());
-        let result = match (self.is_centralized(), space.is_moore()) {
-            (true, true) => self.run::<true, true, R, O>(robot, episode, rng, observer),
-            (true, false) => self.run::<true, false, R, O>(robot, episode, rng, observer),
-            (false, true) => self.run::<false, true, R, O>(robot, episode, rng, observer),
-            (false, false) => self.run::<false, false, R, O>(robot, episode, rng, observer),
+        let result = match (self.is_centralized(), space.compiled()) {
+            (true, MOORE) => self.run::<true, MOORE, R, O>(robot, episode, rng, observer),
+            (true, ONE_HOP) => self.run::<true, ONE_HOP, R, O>(robot, episode, rng, observer),
+            (true, MULTI_HOP) => self.run::<true, MULTI_HOP, R, O>(robot, episode, rng, observer),
+            (true, _) => self.run::<true, ANY, R, O>(robot, episode, rng, observer),
+            (false, MOORE) => self.run::<false, MOORE, R, O>(robot, episode, rng, observer),
+            (false, ONE_HOP) => self.run::<false, ONE_HOP, R, O>(robot, episode, rng, observer),
+            (false, MULTI_HOP) => self.run::<false, MULTI_HOP, R, O>(robot, episode, rng, observer),
+            (false, _) => self.run::<false, ANY, R, O>(robot, episode, rng, observer),
         };
         self.counts.iter_mut().for_each(Counts::tally);
         match start {
@@ -367,14 +372,14 @@ impl Gaps {
     }
 
     /// The episode with an actor compiled for one kind of learner.
-    fn run<const SHARED: bool, const MOORE: bool, R: Rng + ?Sized, O: Observer>(
+    fn run<const SHARED: bool, const SPACE: u8, R: Rng + ?Sized, O: Observer>(
         &mut self,
         robot: &mut Robot,
         episode: &Episode,
         rng: &mut R,
         observer: &mut O,
     ) -> EpisodeResult {
-        let mut actor = Actor::<SHARED, MOORE> {
+        let mut actor = Actor::<SHARED, SPACE> {
             space: self.policies[0].space,
             policies: &self.policies,
             caches: &mut self.caches,
@@ -435,9 +440,9 @@ impl Gaps {
 
 /// The controller during a learning episode: samples and counts.
 /// Compiled for one kind of learner, so that a turn does only what it
-/// needs: `SHARED`, one policy for all modules (centralized); `MOORE`, the
-/// plain Moore observation (no extended bits, no support bit).
-struct Actor<'a, const SHARED: bool, const MOORE: bool> {
+/// needs: `SHARED`, one policy for all modules (centralized); `SPACE`, the
+/// observation space's [`compiled`](crate::space::compiled) kind.
+struct Actor<'a, const SHARED: bool, const SPACE: u8> {
     /// Every policy's (they share it), read once rather than every turn.
     space: ObservationSpace,
     policies: &'a [Policy],
@@ -445,17 +450,13 @@ struct Actor<'a, const SHARED: bool, const MOORE: bool> {
     counts: &'a mut [Counts],
 }
 
-impl<const SHARED: bool, const MOORE: bool> Controller for Actor<'_, SHARED, MOORE> {
+impl<const SHARED: bool, const SPACE: u8> Controller for Actor<'_, SHARED, SPACE> {
     // Always: the episode loop's call would otherwise save and restore
     // registers on every turn.
     #[inline(always)]
     fn choose<R: Rng + ?Sized>(&mut self, turn: &Turn<'_>, rng: &mut R) -> Action {
         let k = if SHARED { 0 } else { turn.module };
-        let o = if MOORE {
-            turn.observation().index()
-        } else {
-            self.space.observe(turn)
-        };
+        let o = self.space.observe_as::<SPACE>(turn);
         self.counts[k].prefetch(o);
         let a = self.caches[k].sample(&self.policies[k], o, rng);
         self.counts[k].record(o, a);

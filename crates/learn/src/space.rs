@@ -3,6 +3,16 @@
 use serde::{Deserialize, Serialize};
 use srmr_lattice::{ActionSet, Observation, Support, Turn};
 
+/// The spaces a learning turn is compiled for: the Moore observation alone
+/// or with the support bit of either protocol above its 8 bits, and any
+/// other (read at every turn).
+pub(crate) mod compiled {
+    pub const ANY: u8 = 0;
+    pub const MOORE: u8 = 1;
+    pub const ONE_HOP: u8 = 2;
+    pub const MULTI_HOP: u8 = 3;
+}
+
 /// The observation a policy conditions on: Moore (8 bits) or extended
 /// (12 bits), optionally with the support bit above them, and whether
 /// actions are pre-screened.
@@ -44,6 +54,30 @@ impl ObservationSpace {
             16
         } else {
             8
+        }
+    }
+
+    /// Which of the [`compiled`] spaces this is.
+    pub(crate) fn compiled(&self) -> u8 {
+        match (self.extended, self.blocked, self.support) {
+            (false, false, None) => compiled::MOORE,
+            (false, false, Some(Support::OneHop)) => compiled::ONE_HOP,
+            (false, false, Some(Support::MultiHop)) => compiled::MULTI_HOP,
+            _ => compiled::ANY,
+        }
+    }
+
+    /// [`ObservationSpace::observe`] in a space of the [`compiled`] kind
+    /// `KIND` (`ANY`: this space's fields say), so that a turn compiled for
+    /// one kind tests none of them.
+    #[inline(always)]
+    pub(crate) fn observe_as<const KIND: u8>(&self, turn: &Turn<'_>) -> usize {
+        let moore = || turn.observation().index();
+        match KIND {
+            compiled::MOORE => moore(),
+            compiled::ONE_HOP => moore() | (turn.support_bit(Support::OneHop) as usize) << 8,
+            compiled::MULTI_HOP => moore() | (turn.support_bit(Support::MultiHop) as usize) << 8,
+            _ => self.observe(turn),
         }
     }
 
@@ -105,6 +139,67 @@ impl ObservationSpace {
             self.moore(index).prescreened()
         } else {
             ActionSet::ALL
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, RngExt};
+    use srmr_lattice::{stream, Action, Controller, Episode, Robot};
+
+    /// Checks at every turn that the observation a turn compiled for the
+    /// space reads is the one [`ObservationSpace::observe`] reads, and
+    /// moves at random.
+    struct Check(Vec<ObservationSpace>);
+
+    impl Controller for Check {
+        fn choose<R: Rng + ?Sized>(&mut self, turn: &Turn<'_>, rng: &mut R) -> Action {
+            for space in &self.0 {
+                let o = space.observe(turn);
+                let compiled = match space.compiled() {
+                    compiled::MOORE => space.observe_as::<{ compiled::MOORE }>(turn),
+                    compiled::ONE_HOP => space.observe_as::<{ compiled::ONE_HOP }>(turn),
+                    compiled::MULTI_HOP => space.observe_as::<{ compiled::MULTI_HOP }>(turn),
+                    _ => space.observe_as::<{ compiled::ANY }>(turn),
+                };
+                assert_eq!(compiled, o, "{space:?}");
+                // Any space also reads it through the fields.
+                assert_eq!(space.observe_as::<{ compiled::ANY }>(turn), o, "{space:?}");
+            }
+            Action::ALL[rng.random_range(0..9)]
+        }
+    }
+
+    #[test]
+    fn a_compiled_turn_observes_what_the_space_does() {
+        let mut spaces = Vec::new();
+        for support in [None, Some(Support::OneHop), Some(Support::MultiHop)] {
+            for (extended, blocked) in [(false, false), (true, false), (false, true)] {
+                for prescreen in [false, true] {
+                    spaces.push(ObservationSpace {
+                        extended,
+                        blocked,
+                        support,
+                        prescreen,
+                    });
+                }
+            }
+        }
+        let kinds: Vec<u8> = spaces.iter().map(ObservationSpace::compiled).collect();
+        for kind in [
+            compiled::MOORE,
+            compiled::ONE_HOP,
+            compiled::MULTI_HOP,
+            compiled::ANY,
+        ] {
+            assert!(kinds.contains(&kind), "no space of kind {kind}");
+        }
+        let mut check = Check(spaces);
+        for (n, seed) in [(6, 1), (15, 2), (20, 3)] {
+            let mut robot = Robot::block(n).unwrap();
+            Episode::default().run(&mut robot, &mut check, &mut stream(seed, 0), &mut ());
         }
     }
 }
