@@ -354,31 +354,20 @@ impl Gaps {
         }
         let space = self.policies[0].space;
         let start = (!self.task.is_east()).then(|| robot.cells().to_vec());
-        let result = match space.compiled() {
-            MOORE => self.run_in::<MOORE, R, O>(robot, episode, rng, observer),
-            ONE_HOP => self.run_in::<ONE_HOP, R, O>(robot, episode, rng, observer),
-            MULTI_HOP => self.run_in::<MULTI_HOP, R, O>(robot, episode, rng, observer),
-            _ => self.run_in::<ANY, R, O>(robot, episode, rng, observer),
+        let result = match (self.is_centralized(), space.compiled()) {
+            (true, MOORE) => self.run::<true, MOORE, R, O>(robot, episode, rng, observer),
+            (true, ONE_HOP) => self.run::<true, ONE_HOP, R, O>(robot, episode, rng, observer),
+            (true, MULTI_HOP) => self.run::<true, MULTI_HOP, R, O>(robot, episode, rng, observer),
+            (true, _) => self.run::<true, ANY, R, O>(robot, episode, rng, observer),
+            (false, MOORE) => self.run::<false, MOORE, R, O>(robot, episode, rng, observer),
+            (false, ONE_HOP) => self.run::<false, ONE_HOP, R, O>(robot, episode, rng, observer),
+            (false, MULTI_HOP) => self.run::<false, MULTI_HOP, R, O>(robot, episode, rng, observer),
+            (false, _) => self.run::<false, ANY, R, O>(robot, episode, rng, observer),
         };
         self.counts.iter_mut().for_each(Counts::tally);
         match start {
             None => result.east_rewards(),
             Some(start) => self.task.rewards(&start, robot.cells()),
-        }
-    }
-
-    /// [`Gaps::run`] for a space of kind `SPACE`, centralized or not.
-    fn run_in<const SPACE: u8, R: Rng + ?Sized, O: Observer>(
-        &mut self,
-        robot: &mut Robot,
-        episode: &Episode,
-        rng: &mut R,
-        observer: &mut O,
-    ) -> EpisodeResult {
-        if self.is_centralized() {
-            self.run::<true, SPACE, R, O>(robot, episode, rng, observer)
-        } else {
-            self.run::<false, SPACE, R, O>(robot, episode, rng, observer)
         }
     }
 
