@@ -6,7 +6,7 @@
 //! cargo run --release -p srmr-learn --example episode_cost -- MODE [N]
 //!   sim     N simulation episodes alone (random controller)
 //!   hand    N simulation episodes of the hand-designed gait
-//!   learn   N GAPS learning episodes alone (the default)
+//!   learn   N GAPS learning episodes alone (the default; alpha 0, as the bench's)
 //!   policy  N episodes of `learn`'s policy simulated as it stands
 //!   dist-learn  N distributed GAPS learning episodes (alpha 0, as the bench's)
 //!   dist-policy N episodes of their policies simulated as they stand
@@ -18,7 +18,7 @@
 //! ```
 
 use srmr_control::{builtin, Uniform};
-use srmr_lattice::{stream, Episode, Robot};
+use srmr_lattice::{stream, Controller, Episode, Robot};
 use srmr_learn::{initial_policy, train, Gaps, LearnConfig, Mode, PolicyCache, PolicyController};
 use std::time::Instant;
 
@@ -37,64 +37,41 @@ fn main() {
         .unwrap()
     };
     match args.get(1).map_or("learn", |s| s) {
-        "sim" => {
-            let mut total = 0.0;
-            for seed in 0..n {
-                let mut robot = start.clone();
-                total += episode
-                    .run(&mut robot, &mut Uniform, &mut stream(seed, 0), &mut ())
-                    .reward();
-            }
-            println!("total reward {total}");
-        }
+        "sim" => println!(
+            "total reward {}",
+            simulate(&mut Uniform, &start, &episode, n)
+        ),
         "hand" => {
             let mut hand = builtin("hand").unwrap();
-            let mut total = 0.0;
-            for seed in 0..n {
-                let mut robot = start.clone();
-                total += episode
-                    .run(&mut robot, &mut hand, &mut stream(seed, 0), &mut ())
-                    .reward();
-            }
-            println!("total reward {total}");
+            println!("total reward {}", simulate(&mut hand, &start, &episode, n));
         }
-        "learn" => {
-            let mut rng = stream(1, 0);
-            let mut gaps = Gaps::centralized(initial_policy(&config(Mode::Centralized), &mut rng));
-            let mut total = 0.0;
-            for _ in 0..n {
-                let mut robot = start.clone();
-                total += gaps.learn(&mut robot, &episode, 0.0, 1.0, &mut rng).robot;
-            }
-            println!("total reward {total}");
-        }
-        which @ ("policy" | "dist-learn" | "dist-policy") => {
+        which @ ("learn" | "policy" | "dist-learn" | "dist-policy") => {
             // The bench's early learner (one policy, or one per module;
             // beta 1), learning at alpha 0 or simulated as it stands.
             let mut rng = stream(1, 0);
             let (mode, k) = match which {
-                "policy" => (Mode::Centralized, 1),
+                "learn" | "policy" => (Mode::Centralized, 1),
                 _ => (Mode::Distributed, 15),
             };
             let config = config(mode);
             let policies: Vec<_> = (0..k).map(|_| initial_policy(&config, &mut rng)).collect();
-            let mut total = 0.0;
             let t = Instant::now();
-            if which == "dist-learn" {
+            let total = if which.ends_with("learn") {
                 let mut gaps = Gaps::distributed(policies);
-                for _ in 0..n {
-                    let mut robot = start.clone();
-                    total += gaps.learn(&mut robot, &episode, 0.0, 1.0, &mut rng).robot;
-                }
+                (0..n)
+                    .map(|_| {
+                        let mut robot = start.clone();
+                        gaps.learn(&mut robot, &episode, 0.0, 1.0, &mut rng).robot
+                    })
+                    .sum()
             } else {
-                let mut controller = PolicyController::new(policies, false);
-                for seed in 0..n {
-                    let mut robot = start.clone();
-                    total += episode
-                        .run(&mut robot, &mut controller, &mut stream(seed, 0), &mut ())
-                        .reward();
-                }
-            }
+                simulate(
+                    &mut PolicyController::new(policies, false),
+                    &start,
+                    &episode,
+                    n,
+                )
+            };
             let us = t.elapsed().as_secs_f64() * 1e6 / n as f64;
             println!("total reward {total}, {us:.2} us an episode");
         }
@@ -166,4 +143,17 @@ fn main() {
             std::process::exit(2);
         }
     }
+}
+
+/// The total reward of `n` episodes of `controller` from `start`, episode
+/// `seed`'s turns drawn from stream `seed`.
+fn simulate<C: Controller>(controller: &mut C, start: &Robot, episode: &Episode, n: u64) -> f64 {
+    (0..n)
+        .map(|seed| {
+            let mut robot = start.clone();
+            episode
+                .run(&mut robot, controller, &mut stream(seed, 0), &mut ())
+                .reward()
+        })
+        .sum()
 }

@@ -43,8 +43,9 @@ impl ObservationSpace {
 
     /// Whether a module observes just its Moore neighbourhood (pre-screened
     /// or not).
+    #[inline]
     pub fn is_moore(&self) -> bool {
-        !self.extended && !self.blocked && self.support.is_none()
+        self.compiled() == compiled::MOORE
     }
 
     fn base_bits(&self) -> u32 {
@@ -58,6 +59,7 @@ impl ObservationSpace {
     }
 
     /// Which of the [`compiled`] spaces this is.
+    #[inline]
     pub(crate) fn compiled(&self) -> u8 {
         match (self.extended, self.blocked, self.support) {
             (false, false, None) => compiled::MOORE,
