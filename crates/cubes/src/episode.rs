@@ -2,7 +2,6 @@
 //! module a turn each step, in the order of srmr's 2D model.
 
 use crate::action::{Action, Cell};
-use crate::ahead::Ahead;
 use crate::neighbourhood::Around;
 use crate::robot::Robot;
 use rand::Rng;
@@ -44,18 +43,13 @@ impl<'a> Turn<'a> {
 pub trait Controller {
     fn choose<R: Rng + ?Sized>(&mut self, turn: &Turn<'_>, rng: &mut R) -> Action;
 
-    /// Whether [`Controller::next_turns`] is called: false by default.
-    const READS_AHEAD: bool = false;
-
-    /// Called before each turn (when [`Controller::READS_AHEAD`]) with the
-    /// modules whose turns come after it in the step, in order: a
-    /// controller may start to fetch what it will read then (a large
-    /// policy's rows), so that the memory's latency passes during this
-    /// turn. It must not change what any turn chooses. The blocks it reads
-    /// through `ahead` are kept for those modules' turns while no move
-    /// changes them. Nothing by default.
+    /// Called before each turn with the modules whose turns come after it
+    /// in the step, in order: a controller may start to fetch what it will
+    /// read then (a large policy's rows), so that the memory's latency
+    /// passes during this turn. It must not change what any turn chooses.
+    /// Nothing by default.
     #[inline(always)]
-    fn next_turns(&mut self, _robot: &Robot, _next: &[usize], _ahead: &mut Ahead) {}
+    fn next_turns(&mut self, _robot: &Robot, _next: &[usize]) {}
 }
 
 /// Watches an episode; `()` watches nothing.
@@ -130,18 +124,12 @@ impl Episode {
         let mut order = vec![0; robot.len()];
         let shuffle = Shuffle::new(order.len());
         let mut failed = 0;
-        let mut ahead = Ahead::default();
         observer.start(robot);
         for t in 0..self.steps {
             self.order.fill_with(&shuffle, &mut order, rng);
             for (j, &module) in order.iter().enumerate() {
-                let around = if C::READS_AHEAD {
-                    let around = ahead.take(robot, module);
-                    controller.next_turns(robot, &order[j + 1..], &mut ahead);
-                    around
-                } else {
-                    robot.around(module)
-                };
+                controller.next_turns(robot, &order[j + 1..]);
+                let around = robot.around(module);
                 let turn = Turn {
                     t,
                     module,
@@ -152,9 +140,6 @@ impl Episode {
                 let from = robot.cell(module);
                 let to = robot.try_move_from(module, action, around).unwrap_or(from);
                 failed += (action != Action::NOP && to == from) as u64;
-                if C::READS_AHEAD && to != from {
-                    ahead.moved(robot, from, to);
-                }
                 observer.turn(t, module, action, from, to);
             }
             observer.step_end(t, robot);

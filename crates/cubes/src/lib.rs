@@ -10,8 +10,7 @@
 //! - [`Around`]: the 26 cells around a module as a bit word, from which the
 //!   move rules and the 18-bit observation are read.
 //! - [`Episode`], [`Controller`], [`Uniform`]: running `T` steps, with the
-//!   2D model's turn orders; [`Stepper`] the same episode a turn at a time;
-//!   [`Ahead`] the blocks a controller read ahead of their turns.
+//!   2D model's turn orders; [`Stepper`] the same episode a turn at a time.
 //!
 //! ```
 //! use srmr_cubes::{Episode, Robot, Uniform};
@@ -24,7 +23,6 @@
 //! ```
 
 mod action;
-mod ahead;
 mod episode;
 mod neighbourhood;
 mod robot;
@@ -32,7 +30,6 @@ mod shape;
 mod stepper;
 
 pub use action::{Action, ActionSet, Cell, EDGES, FACES, MIRRORED, OFFSETS};
-pub use ahead::Ahead;
 pub use episode::{Controller, Episode, EpisodeResult, Observer, Turn, Uniform};
 pub use neighbourhood::{bit, prescreened, seen, Around, FACE_MASK};
 pub use robot::{block_cells, InvalidRobot, Robot, MAX_GRID_CELLS, MAX_MODULES};

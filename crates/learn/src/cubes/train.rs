@@ -8,7 +8,7 @@ use super::td::train_td;
 use crate::config::{LearnConfig, Learner, Mode};
 use crate::policy::policy_for;
 use rand::Rng;
-use srmr_cubes::{Action, Ahead, Controller, Episode, Robot, Turn};
+use srmr_cubes::{Action, Controller, Episode, Robot, Turn};
 
 /// The controller of an episode: module `i` acts by policy `i` (or the one
 /// policy), counting when learning; a mirrored policy acts by the smaller of
@@ -34,25 +34,20 @@ impl Controller for Actor<'_> {
         }
     }
 
-    const READS_AHEAD: bool = true;
-
     /// Starts fetching the rows the next modules will most likely read,
     /// of their observations now (a turn before may change them), without
     /// the support bit. The rows are too many for the caches (tens of
     /// thousands of 0.5 kB), so a turn would otherwise wait on memory
     /// twice: for the row's place in the index, then for the row. So the
-    /// index is fetched two turns ahead and the row one turn ahead. The
-    /// blocks read here serve the turns while no move changes them.
+    /// index is fetched two turns ahead and the row one turn ahead.
     #[inline(always)]
-    fn next_turns(&mut self, robot: &Robot, next: &[usize], blocks: &mut Ahead) {
+    fn next_turns(&mut self, robot: &Robot, next: &[usize]) {
         let policies = &*self.policies;
-        let mut observed = |module: usize| {
+        let observed = |module: usize| {
             let k = policy_for(policies.len(), module);
             (
                 k,
-                policies[k]
-                    .canonical(blocks.around(robot, module).observation())
-                    .0,
+                policies[k].canonical(robot.around(module).observation()).0,
             )
         };
         if let Some(&first) = next.first() {
