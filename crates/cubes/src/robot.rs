@@ -13,6 +13,10 @@ pub const MAX_GRID_CELLS: u64 = 1 << 28;
 /// Free cells kept around the robot in the grid; it is rebuilt when a
 /// module comes nearer an edge than `MARGIN - 1`.
 const MARGIN: i32 = 3;
+/// Grids of at most this many cells also hold the module at each cell,
+/// and the robot keeps each module's block (64 MiB of module numbers at
+/// most); a larger grid's blocks are read from it when asked for.
+const KEPT_BLOCKS_GRID_CELLS: usize = 1 << 24;
 
 const EMPTY: u8 = 0;
 const MODULE: u8 = 1;
@@ -225,6 +229,14 @@ pub struct Robot {
     /// Each module's grid index, kept with `cells` and the grid (working it
     /// out from the cell takes two multiplications and six loads).
     at: Vec<usize>,
+    /// Each module's block, kept by every move: a move changes two cells,
+    /// so it changes the blocks of the modules around them by a bit each,
+    /// where reading a block from the grid takes nine rows. Empty in a grid
+    /// larger than [`KEPT_BLOCKS_GRID_CELLS`].
+    blocks: Vec<Around>,
+    /// The module at each grid cell that holds one (anything elsewhere),
+    /// by which a move finds the blocks it changes; empty with `blocks`.
+    ids: Vec<u32>,
     /// Modules standing on something solid.
     grounded: usize,
     /// A connectivity search's queue, one slot per module.
@@ -303,6 +315,8 @@ impl Robot {
         let queue = vec![0; cells.len()];
         let mut robot = Robot {
             at: grid.indices(&cells),
+            blocks: Vec::new(),
+            ids: Vec::new(),
             cells,
             obstacles,
             grid,
@@ -312,6 +326,7 @@ impl Robot {
             cavity_free: false,
             region: Vec::new(),
         };
+        robot.keep_blocks();
         robot.grounded = (0..robot.len()).filter(|&m| robot.is_grounded(m)).count();
         robot.euler = robot.euler_from_scratch();
         robot.cavity_free = !robot.grid.has_cavity();
@@ -388,6 +403,18 @@ impl Robot {
     /// What module `module` has around it.
     #[inline]
     pub fn around(&self, module: usize) -> Around {
+        match self.blocks.get(module) {
+            Some(&kept) => {
+                debug_assert_eq!(kept, self.read_around(module), "module {module}'s block");
+                kept
+            }
+            None => self.read_around(module),
+        }
+    }
+
+    /// [`Robot::around`] read from the grid.
+    #[inline]
+    fn read_around(&self, module: usize) -> Around {
         let (c, i) = (self.cells[module], self.at[module]);
         debug_assert_eq!(i, self.grid.index(c), "module {module}'s index");
         if self.obstacles.is_empty() {
@@ -395,6 +422,44 @@ impl Robot {
         } else {
             self.grid.around::<true>(i, c.z)
         }
+    }
+
+    /// Each module's block and the module at each cell, from the grid (in
+    /// a grid small enough; else none kept).
+    fn keep_blocks(&mut self) {
+        self.blocks.clear();
+        self.ids.clear();
+        if self.grid.cells.len() <= KEPT_BLOCKS_GRID_CELLS {
+            self.ids.resize(self.grid.cells.len(), u32::MAX);
+            for (m, &i) in self.at.iter().enumerate() {
+                self.ids[i] = m as u32;
+            }
+            self.blocks = (0..self.len()).map(|m| self.read_around(m)).collect();
+        }
+    }
+
+    /// The kept blocks after module `module` moved from grid index `i`,
+    /// whose block was `left`, to `ti`, whose block is now `entered`: each
+    /// module around the old cell loses it, each around the new one gains
+    /// it (bit `26 - b` of a module at bit `b` is the mover's side), and
+    /// the mover's block is the new one.
+    #[inline]
+    fn moved_blocks(&mut self, module: usize, i: usize, ti: usize, left: u32, entered: Around) {
+        let offsets = &self.grid.around;
+        let mut around = |mut bits: u32, from: usize, set: bool| {
+            while bits != 0 {
+                let b = bits.trailing_zeros();
+                bits &= bits - 1;
+                let k = self.ids[(from as isize + offsets[b as usize]) as usize] as usize;
+                let side = 1 << (26 - b);
+                let occ = &mut self.blocks[k].occ;
+                *occ = if set { *occ | side } else { *occ & !side };
+            }
+        };
+        around(left, i, false);
+        around(entered.occ, ti, true);
+        self.ids[ti] = module as u32;
+        self.blocks[module] = entered;
     }
 
     /// The module's 18-bit observation (K4).
@@ -500,7 +565,16 @@ impl Robot {
         self.grounded = grounded;
         // The module leaves its cell (its star goes), then enters the
         // target, seeing its old cell empty.
-        let entered = self.grid.around::<false>(ti, t.z).occ;
+        let entered = self.grid.around::<false>(ti, t.z);
+        if !self.blocks.is_empty() {
+            let entered = if self.obstacles.is_empty() {
+                entered
+            } else {
+                self.grid.around::<true>(ti, t.z)
+            };
+            self.moved_blocks(module, i, ti, around.occ, entered);
+        }
+        let entered = entered.occ;
         self.euler += euler_star(entered) - euler_star(around.occ);
         if self.cavity_free && !others_linked_locally(entered) {
             self.cavity_free = !self.encloses_a_cavity(ti, entered);
@@ -521,6 +595,7 @@ impl Robot {
         if let Ok(grid) = Grid::covering(&self.cells, &self.obstacles) {
             self.at = grid.indices(&self.cells);
             self.grid = grid;
+            self.keep_blocks();
         }
     }
 
@@ -701,6 +776,7 @@ impl Robot {
         use rand::seq::SliceRandom;
         self.cells.shuffle(rng);
         self.at = self.grid.indices(&self.cells);
+        self.keep_blocks();
     }
 
     /// Checks validity from scratch (tests and assertions).
@@ -825,6 +901,46 @@ mod tests {
             };
             let mut rng = srmr_lattice::stream(seed, 0);
             episode.run(&mut robot, &mut Uniform, &mut rng, &mut Check);
+        }
+    }
+
+    #[test]
+    fn every_kept_block_is_the_grids_after_every_step() {
+        use crate::{Episode, Observer, Uniform};
+        struct Check(usize);
+        impl Observer for Check {
+            fn step_end(&mut self, _t: usize, robot: &Robot) {
+                assert_eq!(robot.blocks.len(), robot.len());
+                for m in 0..robot.len() {
+                    assert_eq!(robot.blocks[m], robot.read_around(m), "module {m}");
+                }
+                self.0 += 1;
+            }
+        }
+        let c = Cell::new;
+        let worlds = [
+            (block_cells(8), vec![]),
+            (block_cells(27), vec![]),
+            (block_cells(64), vec![]),
+            (
+                block_cells(18),
+                vec![c(3, 0, 0), c(3, 1, 0), c(4, 1, 1), c(5, 0, 0)],
+            ),
+        ];
+        for (seed, (cells, obstacles)) in worlds.into_iter().enumerate() {
+            let mut robot = Robot::with_obstacles(cells, obstacles).unwrap();
+            let start = robot.cells().to_vec();
+            // Long enough to leave the first grid (a rebuilt one keeps them too).
+            let episode = Episode {
+                steps: 400,
+                ..Episode::default()
+            };
+            let mut rng = srmr_lattice::stream(seed as u64, 0);
+            robot.shuffle_modules(&mut rng);
+            let mut check = Check(0);
+            episode.run(&mut robot, &mut Uniform, &mut rng, &mut check);
+            assert_eq!(check.0, 400);
+            assert_ne!(robot.cells(), start, "the modules moved");
         }
     }
 
