@@ -438,13 +438,14 @@ impl Robot {
         }
     }
 
-    /// The kept blocks after module `module` moved from grid index `i`,
-    /// whose block was `left`, to `ti`, whose block is now `entered`: each
-    /// module around the old cell loses it, each around the new one gains
-    /// it (bit `26 - b` of a module at bit `b` is the mover's side), and
-    /// the mover's block is the new one.
+    /// The kept blocks after module `module` moved from grid index `i` to
+    /// `ti`, whose block is now `entered`: each module around the old cell
+    /// loses it, each around the new one gains it (bit `26 - b` of a module
+    /// at bit `b` is the mover's side), and the mover's block is the new
+    /// one.
     #[inline]
-    fn moved_blocks(&mut self, module: usize, i: usize, ti: usize, left: u32, entered: Around) {
+    fn moved_blocks(&mut self, module: usize, i: usize, ti: usize, entered: Around) {
+        let left = self.blocks[module].occ;
         let offsets = &self.grid.around;
         let mut around = |mut bits: u32, from: usize, set: bool| {
             while bits != 0 {
@@ -572,7 +573,7 @@ impl Robot {
             } else {
                 self.grid.around::<true>(ti, t.z)
             };
-            self.moved_blocks(module, i, ti, around.occ, entered);
+            self.moved_blocks(module, i, ti, entered);
         }
         let entered = entered.occ;
         self.euler += euler_star(entered) - euler_star(around.occ);
