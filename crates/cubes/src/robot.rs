@@ -566,13 +566,8 @@ impl Robot {
         self.grounded = grounded;
         // The module leaves its cell (its star goes), then enters the
         // target, seeing its old cell empty.
-        let entered = self.grid.around::<false>(ti, t.z);
+        let entered = self.read_around(module);
         if !self.blocks.is_empty() {
-            let entered = if self.obstacles.is_empty() {
-                entered
-            } else {
-                self.grid.around::<true>(ti, t.z)
-            };
             self.moved_blocks(module, i, ti, entered);
         }
         let entered = entered.occ;

@@ -70,17 +70,24 @@ impl ObservationSpace {
     }
 
     /// [`ObservationSpace::observe`] in a space of the [`compiled`] kind
-    /// `KIND` (`ANY`: this space's fields say), so that a turn compiled for
-    /// one kind tests none of them.
+    /// `KIND` (`ANY`: this space's fields say): the kind's fields are
+    /// constants there, so that a turn compiled for one kind tests none of
+    /// them.
     #[inline(always)]
     pub(crate) fn observe_as<const KIND: u8>(&self, turn: &Turn<'_>) -> usize {
-        let moore = || turn.observation().index();
-        match KIND {
-            compiled::MOORE => moore(),
-            compiled::ONE_HOP => moore() | (turn.support_bit(Support::OneHop) as usize) << 8,
-            compiled::MULTI_HOP => moore() | (turn.support_bit(Support::MultiHop) as usize) << 8,
-            _ => self.observe(turn),
-        }
+        let moore = |support| ObservationSpace {
+            extended: false,
+            blocked: false,
+            support,
+            prescreen: self.prescreen,
+        };
+        let space = match KIND {
+            compiled::MOORE => moore(None),
+            compiled::ONE_HOP => moore(Some(Support::OneHop)),
+            compiled::MULTI_HOP => moore(Some(Support::MultiHop)),
+            _ => *self,
+        };
+        space.observe(turn)
     }
 
     /// Number of distinct observations.
