@@ -101,21 +101,23 @@ impl Counts {
     }
 }
 
-/// The observations met whose rows the trace changes: not those with one
-/// allowed action (a support bit set, or no pre-screened move), which are
-/// certain: their counts are all on that action, so their trace is zero
-/// (adding it could only turn a parameter of -0 into +0, and none starts
-/// so), and their probabilities stay as they are (two rows of three under
-/// pre-screening).
-fn uncertain<'a>(
-    counts: &'a Counts,
-    space: &'a ObservationSpace,
-) -> impl Iterator<Item = usize> + 'a {
-    counts
-        .visited()
-        .iter()
-        .copied()
-        .filter(|&o| space.allowed(o).len() > 1)
+/// Lists into `rows` the observations met whose rows the trace changes:
+/// not those with one allowed action (a support bit set, or no
+/// pre-screened move), which are certain: their counts are all on that
+/// action, so their trace is zero (adding it could only turn a parameter of
+/// -0 into +0, and none starts so), and their probabilities stay as they
+/// are (two rows of three under pre-screening). Without a branch per
+/// observation, which the processor could not predict.
+fn uncertain(counts: &Counts, space: &ObservationSpace, rows: &mut Vec<usize>) {
+    let visited = counts.visited();
+    rows.clear();
+    rows.resize(visited.len(), 0);
+    let mut n = 0;
+    for &o in visited {
+        rows[n] = o;
+        n += (space.allowed(o).len() > 1) as usize;
+    }
+    rows.truncate(n);
 }
 
 /// Adds `scale` times the GAPS trace of an episode to `out` (shaped like
@@ -130,6 +132,20 @@ pub fn add_trace<'p>(
     scale: f64,
     out: &mut [f64],
 ) {
+    let mut rows = Vec::new();
+    uncertain(counts, &policy.space, &mut rows);
+    add_trace_of(policy, probs, counts, &rows, scale, out);
+}
+
+/// [`add_trace`] over the `rows` that [`uncertain`] listed.
+fn add_trace_of<'p>(
+    policy: &Policy,
+    probs: impl Fn(usize) -> &'p [f64; 9],
+    counts: &Counts,
+    rows: &[usize],
+    scale: f64,
+    out: &mut [f64],
+) {
     // `C(o, .) - pi(. | o) N(o)`; the representation is matched once, so
     // that a tabular row is one slice whose nine additions vectorize.
     let d = |o: usize| {
@@ -137,10 +153,9 @@ pub fn add_trace<'p>(
         let n = row[9] as f64;
         std::array::from_fn::<f64, 9, _>(|a| row[a] as f64 - p[a] * n)
     };
-    let uncertain = uncertain(counts, &policy.space);
     match &policy.representation {
         Representation::Tabular => {
-            for o in uncertain {
+            for &o in rows {
                 let d = d(o);
                 let out: &mut [f64; 9] = (&mut out[o * 9..o * 9 + 9]).try_into().expect("9");
                 for a in 0..9 {
@@ -149,7 +164,7 @@ pub fn add_trace<'p>(
             }
         }
         Representation::LogLinear { masks } => {
-            for o in uncertain {
+            for &o in rows {
                 let d = d(o);
                 for (m, mask) in masks.iter().enumerate() {
                     if mask.matches(o) {
@@ -173,6 +188,8 @@ pub struct Gaps {
     task: Task,
     /// Per module: failed, always NOP (`docs/adapt.md` A2); empty when none has.
     failed: Vec<bool>,
+    /// The update's rows of one learner (kept for its allocation).
+    rows: Vec<usize>,
 }
 
 impl Gaps {
@@ -192,6 +209,7 @@ impl Gaps {
             counts: vec![Counts::new(size); n],
             task: Task::default(),
             failed: Vec::new(),
+            rows: Vec::new(),
         }
     }
 
@@ -346,9 +364,9 @@ impl Gaps {
                 policy.beta = beta;
                 cache.invalidate();
             }
-            cache.prepare(policy);
             counts.clear();
         }
+        PolicyCache::prepare_all(&mut self.caches, &self.policies);
         if permute && !self.is_centralized() {
             robot.shuffle_modules(rng);
         }
@@ -410,10 +428,12 @@ impl Gaps {
             }
             let mut theta = std::mem::take(&mut policy.theta);
             let (cache, counts) = (&mut self.caches[k], &self.counts[k]);
-            add_trace(
+            uncertain(counts, &policy.space, &mut self.rows);
+            add_trace_of(
                 policy,
                 |o| cache.cached(o),
                 counts,
+                &self.rows,
                 alpha * reward,
                 &mut theta,
             );
@@ -422,7 +442,7 @@ impl Gaps {
                 // A feature's parameters reach every observation it matches.
                 cache.invalidate();
             }
-            uncertain(counts, &policy.space).for_each(|o| cache.forget(o));
+            self.rows.iter().for_each(|&o| cache.forget(o));
         }
     }
 

@@ -155,27 +155,35 @@ impl PolicyCache {
 
     /// Computes every forgotten row again, side by side.
     pub fn prepare(&mut self, policy: &Policy) {
-        let pending = std::mem::take(&mut self.pending);
-        for chunk in pending.chunks(ROWS) {
-            // Spare lanes compute a harmless row: NOP alone.
-            let mut scores = [[0.0; ROWS]; 9];
-            let mut allowed = [1u16; ROWS];
-            for (l, &o) in chunk.iter().enumerate() {
-                for (a, s) in policy.scores(o).into_iter().enumerate() {
-                    scores[a][l] = s;
+        PolicyCache::prepare_all(std::slice::from_mut(self), std::slice::from_ref(policy));
+    }
+
+    /// [`prepare`](PolicyCache::prepare) for learner `k`'s cache
+    /// `caches[k]` and policy `policies[k]`, every learner's rows side by
+    /// side: a distributed learner's modules forget a few rows each, fewer
+    /// than [`ROWS`], and together they fill the lanes.
+    pub fn prepare_all(caches: &mut [PolicyCache], policies: &[Policy]) {
+        assert_eq!(caches.len(), policies.len(), "a policy per cache");
+        let mut chunk = Chunk::default();
+        for (k, policy) in policies.iter().enumerate() {
+            if chunk.len > 0 && chunk.beta != policy.beta {
+                chunk.compute(caches, policies);
+            }
+            chunk.beta = policy.beta;
+            let pending = std::mem::take(&mut caches[k].pending);
+            for &o in &pending {
+                chunk.push(k, o, policy);
+                if chunk.len == ROWS {
+                    chunk.compute(caches, policies);
                 }
-                allowed[l] = policy.space.allowed(o).bits();
             }
-            let rows = Rows::new(&scores, policy.beta, &allowed);
-            for (l, &o) in chunk.iter().enumerate() {
-                self.stamps[o] = self.generation;
-                self.probabilities[o] = std::array::from_fn(|a| rows.p[a][l]);
-                self.thresholds[o] = Thresholds(std::array::from_fn(|k| rows.thresholds[k][l]));
-            }
+            // Keep the allocation for the next episode's rows.
+            caches[k].pending = pending;
+            caches[k].pending.clear();
         }
-        // Keep the allocation for the next episode's rows.
-        self.pending = pending;
-        self.pending.clear();
+        if chunk.len > 0 {
+            chunk.compute(caches, policies);
+        }
     }
 
     /// Draws an action after observation `o` from `policy`.
@@ -212,9 +220,102 @@ impl PolicyCache {
     }
 }
 
+/// Up to [`ROWS`] forgotten rows, of any learners at one beta, gathered
+/// for [`Rows::new`].
+struct Chunk {
+    /// Lane `l`'s learner and observation.
+    rows: [(usize, usize); ROWS],
+    len: usize,
+    scores: [[f64; ROWS]; 9],
+    allowed: [u16; ROWS],
+    beta: f64,
+}
+
+impl Default for Chunk {
+    fn default() -> Chunk {
+        Chunk {
+            rows: [(0, 0); ROWS],
+            len: 0,
+            scores: [[0.0; ROWS]; 9],
+            // Spare lanes compute a harmless row: NOP alone.
+            allowed: [1; ROWS],
+            beta: 0.0,
+        }
+    }
+}
+
+impl Chunk {
+    #[inline]
+    fn push(&mut self, k: usize, o: usize, policy: &Policy) {
+        let l = self.len;
+        self.rows[l] = (k, o);
+        for (a, s) in policy.scores(o).into_iter().enumerate() {
+            self.scores[a][l] = s;
+        }
+        self.allowed[l] = policy.space.allowed(o).bits();
+        self.len += 1;
+    }
+
+    /// Computes the rows gathered into their caches, and empties the chunk.
+    fn compute(&mut self, caches: &mut [PolicyCache], policies: &[Policy]) {
+        let rows = Rows::new(&self.scores, self.beta, &self.allowed);
+        for (l, &(k, o)) in self.rows[..self.len].iter().enumerate() {
+            let cache = &mut caches[k];
+            debug_assert_eq!(policies[k].beta, self.beta);
+            cache.stamps[o] = cache.generation;
+            cache.probabilities[o] = std::array::from_fn(|a| rows.p[a][l]);
+            cache.thresholds[o] = Thresholds(std::array::from_fn(|t| rows.thresholds[t][l]));
+        }
+        // The scores left in the lanes are finite, and harmless beside NOP alone.
+        self.len = 0;
+        self.allowed = [1; ROWS];
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Rows of several learners computed side by side, a chunk ending where
+    /// the beta changes, are the rows each computes alone.
+    #[test]
+    fn rows_prepared_together_are_each_learners_own() {
+        use crate::policy::Representation;
+        use crate::space::ObservationSpace;
+        let space = ObservationSpace {
+            prescreen: true,
+            ..ObservationSpace::MOORE
+        };
+        let mut rng = srmr_lattice::stream(4, 0);
+        let policies: Vec<Policy> = [1.0, 1.0, 2.5, 2.5, 1.0]
+            .into_iter()
+            .map(|beta| {
+                let mut p = Policy::zeros(space, Representation::Tabular, beta);
+                p.randomize(3.0, &mut rng);
+                p
+            })
+            .collect();
+        let mut caches = vec![PolicyCache::default(); policies.len()];
+        // Every row computed once, then a few forgotten (3, 7, 0, 12 and 5
+        // of them: chunks across learners and part-filled ones).
+        for (cache, policy) in caches.iter_mut().zip(&policies) {
+            (0..space.size()).for_each(|o| cache.compute(policy, o));
+        }
+        let forgotten = [3usize, 7, 0, 12, 5];
+        for (k, (cache, &n)) in caches.iter_mut().zip(&forgotten).enumerate() {
+            (0..n).for_each(|i| cache.forget((37 * i + 11 * k) % space.size()));
+        }
+        PolicyCache::prepare_all(&mut caches, &policies);
+        for (k, (cache, policy)) in caches.iter().zip(&policies).enumerate() {
+            assert!(cache.pending.is_empty());
+            for o in 0..space.size() {
+                let b = policy.boltzmann(o);
+                assert_eq!(cache.stamps[o], cache.generation, "learner {k}, row {o}");
+                assert_eq!(cache.probabilities[o], b.p, "learner {k}, row {o}");
+                assert_eq!(cache.thresholds[o].0, b.thresholds, "learner {k}, row {o}");
+            }
+        }
+    }
 
     #[test]
     fn sampling_follows_probabilities() {
