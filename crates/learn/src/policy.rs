@@ -58,6 +58,7 @@ impl Policy {
     }
 
     /// The score of every action after observation `o` (before beta).
+    #[inline]
     pub fn scores(&self, o: usize) -> [f64; 9] {
         match &self.representation {
             Representation::Tabular => self.theta[o * 9..o * 9 + 9].try_into().expect("9 actions"),
