@@ -167,14 +167,14 @@ impl PolicyCache {
         let mut chunk = Chunk::default();
         for (k, policy) in policies.iter().enumerate() {
             if chunk.len > 0 && chunk.beta != policy.beta {
-                chunk.compute(caches, policies);
+                chunk.compute(caches);
             }
             chunk.beta = policy.beta;
             let pending = std::mem::take(&mut caches[k].pending);
             for &o in &pending {
                 chunk.push(k, o, policy);
                 if chunk.len == ROWS {
-                    chunk.compute(caches, policies);
+                    chunk.compute(caches);
                 }
             }
             // Keep the allocation for the next episode's rows.
@@ -182,7 +182,7 @@ impl PolicyCache {
             caches[k].pending.clear();
         }
         if chunk.len > 0 {
-            chunk.compute(caches, policies);
+            chunk.compute(caches);
         }
     }
 
@@ -257,11 +257,10 @@ impl Chunk {
     }
 
     /// Computes the rows gathered into their caches, and empties the chunk.
-    fn compute(&mut self, caches: &mut [PolicyCache], policies: &[Policy]) {
+    fn compute(&mut self, caches: &mut [PolicyCache]) {
         let rows = Rows::new(&self.scores, self.beta, &self.allowed);
         for (l, &(k, o)) in self.rows[..self.len].iter().enumerate() {
             let cache = &mut caches[k];
-            debug_assert_eq!(policies[k].beta, self.beta);
             cache.stamps[o] = cache.generation;
             cache.probabilities[o] = std::array::from_fn(|a| rows.p[a][l]);
             cache.thresholds[o] = Thresholds(std::array::from_fn(|t| rows.thresholds[t][l]));
