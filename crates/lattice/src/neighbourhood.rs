@@ -254,6 +254,16 @@ mod tests {
         MOVES[on_ground as usize][Neighbourhood::of(occupied).0 as usize].names()
     }
 
+    /// `Robot::try_move_from` leaves NOP to these tables, so that a turn
+    /// tests once whether anything moves.
+    #[test]
+    fn no_move_table_holds_nop() {
+        assert!(MOVES.iter().flatten().all(|m| !m.contains(Nop)));
+        assert!((0..=255u8).all(|occ| (0..=255u8)
+            .filter(|&solid| occ & solid == 0)
+            .all(|solid| !moves_among(occ, solid).contains(Nop))));
+    }
+
     #[test]
     fn figure_4d() {
         assert_eq!(moves(&[S, SW, E, SE], false), ["NE", "W"]);

@@ -385,9 +385,10 @@ impl Robot {
         i: usize,
         ring: u8,
     ) -> Option<Cell> {
-        if action == Action::Nop {
-            return None;
-        }
+        // NOP is in no move table (a test in `neighbourhood.rs`), so it
+        // fails the first test of `move_in`: one test a turn where a test
+        // of NOP first made two, each of which the processor could not
+        // predict.
         // One test of `solid` per move: each world's path is compiled with
         // its own tables and grounding test only.
         if self.solid {
