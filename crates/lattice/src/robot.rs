@@ -398,8 +398,8 @@ impl Robot {
         }
     }
 
-    /// [`Robot::try_move_from`] of an action other than NOP, with
-    /// `self.solid` known as `SOLID`.
+    /// [`Robot::try_move_from`] with `self.solid` known as `SOLID` (NOP
+    /// fails its first test).
     #[inline(always)]
     fn move_in<const SOLID: bool>(
         &mut self,
