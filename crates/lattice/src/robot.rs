@@ -389,7 +389,7 @@ impl Robot {
         // fails the first test of `move_in`: one test a turn where a test
         // of NOP first made two, each of which the processor could not
         // predict.
-        // One test of `solid` per move: each world's path is compiled with
+        // One test of `solid` per turn: each world's path is compiled with
         // its own tables and grounding test only.
         if self.solid {
             self.move_in::<true>(module, action, i, ring)

@@ -2,7 +2,7 @@
 //! and the cache of a policy's probabilities that makes a turn cost O(1).
 
 use crate::policy::Policy;
-use crate::softmax::{Rows, ROWS};
+use crate::softmax::{Boltzmann, Rows, ROWS};
 use rand::{Rng, RngExt};
 use srmr_lattice::Action;
 
@@ -206,8 +206,13 @@ impl PolicyCache {
             self.probabilities.resize(size, [0.0; 9]);
             self.generation = self.generation.max(1);
         }
+        self.store(o, policy.boltzmann(o));
+    }
+
+    /// Keeps `b` as observation `o`'s row, current until forgotten.
+    #[inline]
+    fn store(&mut self, o: usize, b: Boltzmann) {
         self.stamps[o] = self.generation;
-        let b = policy.boltzmann(o);
         self.probabilities[o] = b.p;
         self.thresholds[o] = Thresholds(b.thresholds);
     }
@@ -260,10 +265,13 @@ impl Chunk {
     fn compute(&mut self, caches: &mut [PolicyCache]) {
         let rows = Rows::new(&self.scores, self.beta, &self.allowed);
         for (l, &(k, o)) in self.rows[..self.len].iter().enumerate() {
-            let cache = &mut caches[k];
-            cache.stamps[o] = cache.generation;
-            cache.probabilities[o] = std::array::from_fn(|a| rows.p[a][l]);
-            cache.thresholds[o] = Thresholds(std::array::from_fn(|t| rows.thresholds[t][l]));
+            caches[k].store(
+                o,
+                Boltzmann {
+                    p: std::array::from_fn(|a| rows.p[a][l]),
+                    thresholds: std::array::from_fn(|t| rows.thresholds[t][l]),
+                },
+            );
         }
         // The scores left in the lanes are finite, and harmless beside NOP alone.
         self.len = 0;
